@@ -23,11 +23,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from model import kernels  # noqa: E402
-from model.dynamics import initial_state, jacobian_uw, mode_constants  # noqa: E402
-from model.integrate import FastIntegrator  # noqa: E402
-from model.params import Params  # noqa: E402
-from model.planner import Grid, Scenario, evaluate_candidates, plan  # noqa: E402
+from model.flight import kernels  # noqa: E402
+from model.flight.dynamics import initial_state, jacobian_uw, mode_constants  # noqa: E402
+from model.flight.integrate import FastIntegrator  # noqa: E402
+from model.flight.params import Params  # noqa: E402
+from model.plan.planner import Grid, Scenario, evaluate_candidates, plan  # noqa: E402
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -41,7 +41,7 @@ def _median_time(fn, repeats: int) -> float:
 
 def _numpy_lockstep_climb(params: Params, scenario: Scenario, rtol: float = 1e-5) -> tuple[float, int]:
     """The fast integrator's Rosenbrock 4(3) climb to the goal's x, vectorised over candidates in numpy."""
-    from model.kernels import _A21, _A31, _A32, _B1, _B2, _B3, _B4, _C21, _C31, _C32, _C41, _C42, _C43, _E1, _E2, _E4, _G
+    from model.flight.kernels import _A21, _A31, _A32, _B1, _B2, _B3, _B4, _C21, _C31, _C32, _C41, _C42, _C43, _E1, _E2, _E4, _G
 
     g = scenario.grid
     p, t = (a.ravel() for a in np.meshgrid(g.pitches(), g.thrusts(), indexing="ij"))

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 
-from model.params import Params, get_preset, load_params, preset_names
+from model.flight.params import Params, get_preset, load_params, preset_names
 
 from dashboard import figures as F
 from dashboard.panels import (
@@ -394,9 +394,9 @@ class ClientApp:
         try:
             log = load_log(content, name=name)
         except ImportError:
-            self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs).")
+            self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.loader).")
             return
-        except ValueError as exc:  # model.logs.LogError names the file, the column and the row
+        except ValueError as exc:  # model.logs.loader.LogError names the file, the column and the row
             self.notify("Log rejected", str(exc))
             return
         self.session.add_log(log)
@@ -418,7 +418,7 @@ class ClientApp:
         params = inputs.params
 
         def work():
-            from model.identify import fit
+            from model.logs.identify import fit
 
             return fit([log], mode, params, wind=wind)
 
@@ -443,7 +443,7 @@ class ClientApp:
             self.notify("Busy", f"{s.job_name} is still running.", color="yellow")
 
     def run_study(self) -> None:
-        from model import studies
+        from model.studies import all_studies as studies
 
         s, p = self.session, self.panels
         inputs = s.inputs
@@ -490,7 +490,7 @@ class ClientApp:
 
 
 def format_fit(name: str, mode: str, res: Any) -> str:
-    """A fitted set (``model.identify.FitResult``): coefficients with standard errors, MAE per log."""
+    """A fitted set (``model.logs.identify.FitResult``): coefficients with standard errors, MAE per log."""
     coefs = getattr(res, "coefficients", {}) or {}
     errs = getattr(res, "stderr", {}) or {}
     rows = "\n".join(f"| {k} | {v:.4g} | {errs.get(k, float('nan')):.2g} |" for k, v in coefs.items())
@@ -517,7 +517,7 @@ class DashboardApp:
                  environment_map: bool = True):
         import viser
 
-        from model import kernels
+        from model.flight import kernels
 
         from dashboard import scene
 

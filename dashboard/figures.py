@@ -1,6 +1,6 @@
 """Plotly figures of a plan result: pure functions ``make_*_figure(result, ...) -> go.Figure``.
 
-They read a :class:`model.planner.PlanResult` (and, for the overlay, a :class:`LogOverlay`) and draw
+They read a :class:`model.plan.planner.PlanResult` (and, for the overlay, a :class:`LogOverlay`) and draw
 it; no physics is computed here. The paths themselves are drawn in the 3D scene (:mod:`dashboard.scene`).
 
 * :func:`make_velocity_figure` -- velocity traces of the best and a chosen candidate, with a flight
@@ -8,11 +8,11 @@ it; no physics is computed here. The paths themselves are drawn in the 3D scene 
 * :func:`make_energy_time_figure` -- energy against time per candidate (figure 4.4);
 * :func:`make_surface_figure` -- energy over pitch x throttle with the optimum marked (figures 4.5-4.7);
 * :func:`make_thrust_study_figure`, :func:`make_tornado_study_figure`, :func:`make_sensitivity_table_figure`
-  -- the thrust study (figures 4.8-4.10) and the +-30 % study (Table 4.3): ``model.report``'s figures
+  -- the thrust study (figures 4.8-4.10) and the +-30 % study (Table 4.3): ``model.studies.report``'s figures
   (the CLI's ``--html`` pictures), re-stacked into one column for the narrow plot panel.
 
 The live energy surface is drawn here as a heatmap of the current plan rather than with
-``model.report.make_surface_figure`` (3D surfaces of a separate ``EnergySurface`` study): it must follow
+``model.studies.report.make_surface_figure`` (3D surfaces of a separate ``EnergySurface`` study): it must follow
 every slider move, and 3D surfaces lag far behind under rapid updates.
 
 The live figures are built as plain plotly dicts wrapped with ``go.Figure(spec, _validate=False)``: plotly's
@@ -74,9 +74,9 @@ class LogOverlay:
     vx_m_s, vh_m_s : ndarray
         Measured horizontal (GPS) and vertical ground velocity [m/s].
     vx_sim_m_s, vh_sim_m_s : ndarray
-        The model flown from the segment's own initial condition (``model.identify.simulate_segment``).
+        The model flown from the segment's own initial condition (``model.logs.identify.simulate_segment``).
     mae_vx_m_s, mae_vh_m_s : float
-        Mean absolute errors (eq 3.7, ``model.identify.evaluate``) over the log's segments of this mode [m/s].
+        Mean absolute errors (eq 3.7, ``model.logs.identify.evaluate``) over the log's segments of this mode [m/s].
     mode : str
         'glide' or 'climb'.
     """
@@ -287,11 +287,11 @@ def surface_energy(result, power: str | None = None) -> np.ndarray:
     """Energy [J] over (pitch, throttle) for power model ``power`` (default: the plan's).
 
     A candidate's switch time does not depend on the power model, so one plan gives the surface of
-    every model: the model's P(throttle) (:mod:`model.power`) times the plan's switch-time grid.
+    every model: the model's P(throttle) (:mod:`model.flight.power`) times the plan's switch-time grid.
     """
     if power is None or power == result.scenario.power:
         return result.energy_grid()
-    from model.power import make_power_model
+    from model.flight.power import make_power_model
 
     pm = make_power_model(power, cubic_a2_W=result.scenario.cubic_a2_W)
     return result.switch_time_grid() * pm.power_W(result.scenario.grid.thrusts())[None, :]
@@ -367,8 +367,8 @@ def stack_subplots(fig: go.Figure, gap: float = 0.09) -> go.Figure:
 
 
 def make_thrust_study_figure(study) -> go.Figure:
-    """The thrust study (figures 4.8-4.10) of :func:`model.studies.thrust_study`: ``model.report``'s figure, stacked."""
-    from model import report
+    """The thrust study (figures 4.8-4.10) of :func:`model.studies.all_studies.thrust_study`: ``model.studies.report``'s figure, stacked."""
+    from model.studies import report
 
     fig = stack_subplots(report.make_thrust_figure(study))
     fig.update_layout(title=dict(text="Thrust study (figs 4.8-4.10)", font=dict(size=13)))
@@ -376,8 +376,8 @@ def make_thrust_study_figure(study) -> go.Figure:
 
 
 def make_tornado_study_figure(study) -> go.Figure:
-    """The tornado of :func:`model.studies.sensitivity_study`: ``model.report``'s figure, stacked per power model."""
-    from model import report
+    """The tornado of :func:`model.studies.all_studies.sensitivity_study`: ``model.studies.report``'s figure, stacked per power model."""
+    from model.studies import report
 
     fig = stack_subplots(report.make_tornado_figure(study), gap=0.12)
     fig.update_layout(title=dict(text="Optimal energy change per coefficient change", font=dict(size=13)))
@@ -385,8 +385,8 @@ def make_tornado_study_figure(study) -> go.Figure:
 
 
 def make_sensitivity_table_figure(study) -> go.Figure:
-    """Table 4.3 of :func:`model.studies.sensitivity_study` (``model.report``'s table)."""
-    from model import report
+    """Table 4.3 of :func:`model.studies.all_studies.sensitivity_study` (``model.studies.report``'s table)."""
+    from model.studies import report
 
     fig = report.make_sensitivity_table_figure(study)
     fig.update_layout(title=dict(font=dict(size=12)))

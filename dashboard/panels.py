@@ -14,8 +14,8 @@ import math
 from dataclasses import dataclass
 
 
-from model.params import COEFFICIENT_NAMES, AeroCoefficients
-from model.power import POWER_KINDS
+from model.flight.params import COEFFICIENT_NAMES, AeroCoefficients
+from model.flight.power import POWER_KINDS
 
 from dashboard.figures import POWER_LABELS
 

@@ -2,7 +2,7 @@
 
 GUI callbacks (which viser runs on a thread pool, concurrently and possibly out of order) only
 record the newest inputs here (:meth:`Session.update` and friends, all under one lock, each bumping a
-version). One worker thread per tab takes the newest inputs, plans with :func:`model.planner.plan`
+version). One worker thread per tab takes the newest inputs, plans with :func:`model.plan.planner.plan`
 and hands a :class:`Frame` to the view in two steps:
 
 1. ``view.render(frame)`` -- the scene (paths, markers) and the result panel, right after the grid plan
@@ -33,8 +33,8 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
-from model.params import Params, Wind, get_preset, preset_names
-from model.planner import Grid, PlanResult, Scenario, plan, refine_plan
+from model.flight.params import Params, Wind, get_preset, preset_names
+from model.plan.planner import Grid, PlanResult, Scenario, plan, refine_plan
 
 from dashboard.figures import LogOverlay
 
@@ -89,7 +89,7 @@ class Frame:
     overlay: LogOverlay | None = None
     overlay_error: str | None = None
     baseline: PlanResult | None = None  # the plan with the unchanged coefficient set (live sensitivity)
-    thrust: Any = None  # model.studies.ThrustStudy of the current flight model (figures 4.8-4.10)
+    thrust: Any = None  # model.studies.all_studies.ThrustStudy of the current flight model (figures 4.8-4.10)
     plan_ms: float = math.nan
     t_input: float = math.nan  # perf_counter() when the newest input arrived
     stale: Callable[[], bool] = lambda: False  # a newer input is waiting: the view may stop drawing details
@@ -229,7 +229,7 @@ class Session:
         return name
 
     def add_log(self, log: Any, overlay: bool = True) -> str:
-        """Keep a loaded :class:`model.logs.FlightLog` under its name; overlay it by default."""
+        """Keep a loaded :class:`model.logs.loader.FlightLog` under its name; overlay it by default."""
         name = str(getattr(log, "name", None) or f"log {len(self.logs) + 1}")
         with self._cond:
             self.logs[name] = log
@@ -373,7 +373,7 @@ class Session:
         """The thrust study of the current flight model (one plan without trajectories, grid optimum)."""
         if frame.result is None or frame.result.kind != "climb-glide" or frame.error:
             return
-        from model.studies import thrust_study
+        from model.studies.all_studies import thrust_study
 
         key = (inputs.scenario(), inputs.params)
         if self._thrust_cache is None or self._thrust_cache[0] != key:
@@ -392,7 +392,7 @@ class Session:
                 overlay, err = log_overlay(self.logs[inputs.log], inputs.segment, inputs.params), None
             except (ValueError, IndexError) as exc:
                 overlay, err = None, str(exc)
-            except ImportError as exc:  # model.identify not installed
+            except ImportError as exc:  # model.logs.identify not installed
                 overlay, err = None, f"no simulation of logs available ({exc})"
             self._overlay_cache = (key, overlay, err)
         frame.overlay, frame.overlay_error = self._overlay_cache[1], self._overlay_cache[2]
@@ -430,12 +430,12 @@ class Session:
 
 
 # --------------------------------------------------------------------------------------------------
-# flight logs (through model.logs / model.identify)
+# flight logs (through model.logs.loader / model.logs.identify)
 
 
 def load_log(content: bytes | str, name: str | None = None) -> Any:
-    """Check and load a CSV flight log with the model's loader (raises ``model.logs.LogError``)."""
-    from model.logs import load_log as _load
+    """Check and load a CSV flight log with the model's loader (raises ``model.logs.loader.LogError``)."""
+    from model.logs.loader import load_log as _load
 
     return _load(content, name=name, max_bytes=MAX_UPLOAD_BYTES)
 
@@ -454,9 +454,9 @@ def default_segment(log: Any) -> int:
 
 def log_overlay(log: Any, segment: int, params: Params) -> LogOverlay:
     """One segment of ``log``: its measured velocities against the model flown from its initial condition
-    with ``params`` (``model.identify.simulate_segment``), and the log's MAE for that mode
-    (``model.identify.evaluate``, eq 3.7, the segment's own initial condition)."""
-    from model.identify import evaluate, simulate_segment
+    with ``params`` (``model.logs.identify.simulate_segment``), and the log's MAE for that mode
+    (``model.logs.identify.evaluate``, eq 3.7, the segment's own initial condition)."""
+    from model.logs.identify import evaluate, simulate_segment
 
     segs = list(log.segments())
     if not segs:

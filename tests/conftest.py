@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from model.cli import main
-from model.params import Params
+from model.cli.main import main
+from model.flight.params import Params
 
 
 @pytest.fixture(scope="session")

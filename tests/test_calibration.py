@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from model.calibration import FITTED, calibrate, climb_check, load_stored, stored_meta, table_scatter_m_s
-from model.params import get_preset, preset_names
+from model.logs.calibration import FITTED, calibrate, climb_check, load_stored, stored_meta, table_scatter_m_s
+from model.flight.params import get_preset, preset_names
 
 
 def test_preset_is_registered_from_the_stored_numbers():
@@ -59,11 +59,11 @@ def test_what_is_kept_and_what_is_fitted():
 
 
 def test_import_is_cheap():
-    code = "import sys, model.calibration; print('scipy.optimize' in sys.modules, 'pandas' in sys.modules)"
+    code = "import sys, model.logs.calibration; print('scipy.optimize' in sys.modules, 'pandas' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == ["False", "False"]
 
 
 def test_check_command_agrees_with_the_stored_file():
-    r = subprocess.run([sys.executable, "-m", "model.calibration", "--check"], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "model.logs.calibration", "--check"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from model.params import Params, dump_params
+from model.flight.params import Params, dump_params
 
 
 def test_plan_json_has_the_documented_keys(cli):

@@ -13,8 +13,8 @@ import numpy as np
 import plotly.graph_objects as go
 import pytest
 
-from model.params import Params
-from model.planner import Grid, Scenario, plan
+from model.flight.params import Params
+from model.plan.planner import Grid, Scenario, plan
 
 from dashboard import figures as F
 from dashboard import panels as P
@@ -101,7 +101,7 @@ def test_figures_of_nothing_are_empty_but_valid():
 
 
 def test_study_figures_come_from_model_report(small):
-    from model import studies
+    from model.studies import all_studies as studies
 
     thrust = studies.thrust_study(small.scenario, small.params, refine=False)
     fig = _valid(F.make_thrust_study_figure(thrust))

@@ -5,10 +5,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from model.dynamics import H_E, U_B, W_B, X_E, ground_velocity, initial_state, mode_constants, reproject, rhs
-from model.integrate import FastIntegrator, ReferenceIntegrator, RunStatus
-from model.params import AeroCoefficients, Limits, Params, Wind
-from model.steady import best_glide, steady_state
+from model.flight.dynamics import H_E, U_B, W_B, X_E, ground_velocity, initial_state, mode_constants, reproject, rhs
+from model.flight.integrate import FastIntegrator, ReferenceIntegrator, RunStatus
+from model.flight.params import AeroCoefficients, Limits, Params, Wind
+from model.flight.steady import best_glide, steady_state
 
 INTEGRATORS = [FastIntegrator(), ReferenceIntegrator()]
 NO_AERO = AeroCoefficients(Cd1=0.0, Cd2=0.0, CL1=0.0, CL2=0.0, CdL=0.0, F_N=0.0)

@@ -5,9 +5,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from model.dynamics import initial_state, mode_constants
-from model.integrate import FastIntegrator, ReferenceIntegrator, RunStatus, simulate
-from model.params import Params
+from model.flight.dynamics import initial_state, mode_constants
+from model.flight.integrate import FastIntegrator, ReferenceIntegrator, RunStatus, simulate
+from model.flight.params import Params
 
 
 def _random_runs(rng, n, params):
@@ -16,7 +16,7 @@ def _random_runs(rng, n, params):
     thr = np.where(mode == "climb", rng.uniform(0.0, 1.0, n), 0.0)
     speed = rng.uniform(6.0, 25.0, n)
     parts = [mode_constants(params, m, np.array([p]), np.array([t])) for m, p, t in zip(mode, pitch, thr)]
-    from model.dynamics import ModeConstants
+    from model.flight.dynamics import ModeConstants
 
     c = ModeConstants.concat(parts)
     y0 = np.concatenate([initial_state(0.0, 50.0, v, np.array([p])) for v, p in zip(speed, pitch)], axis=1)

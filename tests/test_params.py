@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from model.params import (
+from model.flight.params import (
     Params,
     dump_params,
     get_preset,

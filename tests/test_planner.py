@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from model.params import Params, Wind
-from model.planner import CANDIDATE_STATUSES, Grid, Scenario, evaluate_candidates, plan
+from model.flight.params import Params, Wind
+from model.plan.planner import CANDIDATE_STATUSES, Grid, Scenario, evaluate_candidates, plan
 
 SMALL = Grid(n_pitch=7, n_thrust=5)
 
@@ -144,7 +144,7 @@ def test_goal_below_the_glide_line_is_reached_by_gliding():
 
 def test_a_set_that_stalls_everything_says_so():
     # a stall angle below every climb pitch: each climb starts (alpha = pitch) already stalled
-    from model.params import Limits
+    from model.flight.params import Limits
 
     sc = Scenario(grid=Grid(n_pitch=4, pitch_range_rad=(0.15, 0.4), n_thrust=3))
     r = plan(sc, Params(limits=Limits(stall_alpha_rad=0.1)))

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from model.power import load_power_table, make_power_model, power_points
+from model.flight.power import load_power_table, make_power_model, power_points
 
 
 def test_table_4_1_ships_as_data():

@@ -9,10 +9,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from model.params import Params
-from model.planner import Grid, Scenario, plan
-from model.power import POWER_KINDS, make_power_model
-from model.studies import (
+from model.flight.params import Params
+from model.plan.planner import Grid, Scenario, plan
+from model.flight.power import POWER_KINDS, make_power_model
+from model.studies.all_studies import (
     SEED_COEFFICIENTS,
     SensitivityRow,
     all_coefficients,
@@ -330,7 +330,7 @@ def test_tables_and_json_forms(surface, thrust, sens, mission):
 
 
 def test_report_pages_are_self_contained(surface, thrust, sens, mission, tmp_path):
-    from model.report import figures_for, make_monte_carlo_figure, write_html
+    from model.studies.report import figures_for, make_monte_carlo_figure, write_html
 
     p = Params()
     mc = monte_carlo(SCEN, p, "glide", ("CL2",), [p.glide.CL2], [[1e-4]], n_samples=2, powers=("linear",))

@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from model.cli import main
-from model.params import Params
+from model.cli.main import main
+from model.flight.params import Params
 
 SMALL = ("--pitches", "7", "--thrusts", "5")
 

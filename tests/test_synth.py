@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from model.logs import load_log
-from model.params import get_preset
-from model.synth import STYLE_OPTIONS, LogSpec, Noise, Phase, csv_text, generate, sample_specs, write_sample_logs
+from model.logs.loader import load_log
+from model.flight.params import get_preset
+from model.logs.synth import STYLE_OPTIONS, LogSpec, Noise, Phase, csv_text, generate, sample_specs, write_sample_logs
 
 SAMPLE_DIR = Path(__file__).resolve().parent.parent / "sample_logs"
 QUIET = Noise(gps_speed_m_s=0.0, baro_m=0.0, pitch_rad=0.0, flap_speed_m_s=0.0, flap_pitch_rad=0.0, flap_heave_m=0.0)
@@ -79,7 +79,7 @@ def test_unflyable_spec_is_refused():
 
 
 def test_sample_logs_are_up_to_date(tmp_path):
-    # `python -m model.synth` regenerates sample_logs/ byte for byte
+    # `python -m model.logs.synth` regenerates sample_logs/ byte for byte
     write_sample_logs(tmp_path)
     for p in sorted(tmp_path.iterdir()):
         assert (SAMPLE_DIR / p.name).read_text(encoding="utf-8") == p.read_text(encoding="utf-8"), p.name

@@ -16,7 +16,7 @@ therefore plans once per flight model (per coefficient variant, per Monte Carlo 
 multiplies that plan's switch-time grid by each power curve (:func:`_grid_optima`). Only the
 *continuous* optimum (the planner's refinement) differs per power model, because where the zoom
 goes depends on P; with ``refine=True`` each further power model costs one more refinement of the
-same plan (:func:`model.planner.refine_plan`), not another grid.
+same plan (:func:`model.plan.planner.refine_plan`), not another grid.
 
 Every study takes an optional ``progress(done, total)`` callback; the CLI prints it.
 """
@@ -35,9 +35,9 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import PchipInterpolator
 
-from model.params import COEFFICIENT_NAMES, Params, finite_float, validate_params
-from model.planner import Candidate, PlanResult, Scenario, plan, refine_plan, validate_scenario
-from model.power import POWER_KINDS, PowerModel, make_power_model
+from model.flight.params import COEFFICIENT_NAMES, Params, finite_float, validate_params
+from model.plan.planner import Candidate, PlanResult, Scenario, plan, refine_plan, validate_scenario
+from model.flight.power import POWER_KINDS, PowerModel, make_power_model
 
 __all__ = [
     "Progress",
@@ -1072,7 +1072,7 @@ def monte_carlo(
 
 
 def monte_carlo_from_fit(fit: Any, scenario: Scenario | None = None, **kwargs) -> MonteCarloStudy:
-    """:func:`monte_carlo` for a fitted set (``model.identify.FitResult`` or anything shaped like it).
+    """:func:`monte_carlo` for a fitted set (``model.logs.identify.FitResult`` or anything shaped like it).
 
     ``fit`` needs ``.mode``, ``.names``, ``.coefficients`` (name to value), ``.covariance`` (k x k) and
     ``.params`` (Params with the fitted set in place); other keyword arguments go to :func:`monte_carlo`.

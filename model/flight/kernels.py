@@ -11,7 +11,7 @@ Why compiled: each run needs only ~40 stiff steps, so a numpy version that advan
 lock step is dominated by per-step interpreter overhead (measured: 45 ms for the 357 climbs of the
 default grid against 4 ms here).
 
-Constant rows of ``C`` (shape (13, N)) follow :class:`model.dynamics.ModeConstants`: pitch, sin, cos,
+Constant rows of ``C`` (shape (13, N)) follow :class:`model.flight.dynamics.ModeConstants`: pitch, sin, cos,
 ax0, az0, kd1, kd2, kl1, kl2, kdl, wind_x, wind_h, stall.
 """
 
@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-# status codes, as model.integrate.RunStatus
+# status codes, as model.flight.integrate.RunStatus
 TIME_LIMIT, REACHED_X, REVERSED, STALLED, FAILED, OVERFLOW = 0, 1, 2, 3, 4, 5
 
 _G = 0.5

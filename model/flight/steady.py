@@ -19,8 +19,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from model.dynamics import ModeConstants, ground_velocity, jacobian_uw, mode_constants
-from model.params import Params
+from model.flight.dynamics import ModeConstants, ground_velocity, jacobian_uw, mode_constants
+from model.flight.params import Params
 
 __all__ = ["SteadyState", "equilibria", "solve_equilibrium", "steady_state", "SlopeOptimum", "best_glide", "steepest_glide", "best_climb"]
 
@@ -60,7 +60,7 @@ class SteadyState:
 def equilibria(c: ModeConstants, n_scan: int = 801) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Equilibrium (alpha, u_b, w_b, stable) of each candidate of ``c``; NaN where none exists.
 
-    Works on the k-scaled constants of :class:`~model.dynamics.ModeConstants`, so any batch
+    Works on the k-scaled constants of :class:`~model.flight.dynamics.ModeConstants`, so any batch
     (sensitivity variants, fitted sets) can be solved at once.
     """
     n = c.size

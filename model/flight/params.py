@@ -200,7 +200,7 @@ def preset_names() -> list[str]:
 def _load_derived_presets() -> None:
     # Derived presets live next to the data they are derived from; importing registers them.
     try:
-        import model.calibration  # noqa: F401
+        import model.logs.calibration  # noqa: F401
     except ImportError:  # pragma: no cover - the module is optional while it is being written
         pass
 

@@ -15,7 +15,7 @@ free). Step by step as the seed does it:
    at once and climbing all the way to the goal's x, so the climb may run past that line;
 5. the best candidate is refined to the continuous optimum over (pitch, throttle).
 
-All candidates advance together through one integrator (:mod:`model.integrate`): the fast compiled
+All candidates advance together through one integrator (:mod:`model.flight.integrate`): the fast compiled
 one by default, the ``solve_ivp`` reference on request.
 """
 
@@ -30,7 +30,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
-from model.dynamics import (
+from model.flight.dynamics import (
     H_E,
     U_B,
     W_B,
@@ -40,7 +40,7 @@ from model.dynamics import (
     mode_constants,
     reproject,
 )
-from model.integrate import (
+from model.flight.integrate import (
     Arrival,
     BatchSolution,
     Integrator,
@@ -49,9 +49,9 @@ from model.integrate import (
     get_integrator,
     trajectory_from_states,
 )
-from model.params import Params, Wind, finite_float, validate_params
-from model.power import POWER_KINDS, PowerModel, make_power_model
-from model.steady import SlopeOptimum, best_climb, best_glide, steepest_glide
+from model.flight.params import Params, Wind, finite_float, validate_params
+from model.flight.power import POWER_KINDS, PowerModel, make_power_model
+from model.flight.steady import SlopeOptimum, best_climb, best_glide, steepest_glide
 
 __all__ = [
     "Grid",
@@ -118,7 +118,7 @@ class Scenario:
     airspeed_m_s : float
         Initial airspeed, horizontal and along the direction of travel [m/s].
     power : str
-        Power model: 'linear', 'quadratic' or 'cubic' (see :mod:`model.power`).
+        Power model: 'linear', 'quadratic' or 'cubic' (see :mod:`model.flight.power`).
     cubic_a2_W : float
         The cubic power model's free t^2 coefficient [W].
     grid : Grid

@@ -11,7 +11,7 @@ gives the numbers). The calibrated climb set keeps what Table 4.1 cannot tell an
 * ``Cd2 = 0``: the table spans 0.13 rad of pitch and the steady angles of attack even less, too little
   to identify a drag slope, and the seed's negative slope is what let the drag vanish;
 * fitted: ``Cd1`` and ``F_N`` by least squares on the six climb rates (steady states of
-  :func:`model.steady.steady_state`). Steady climbs constrain the thrust-to-drag balance, not the
+  :func:`model.flight.steady.steady_state`). Steady climbs constrain the thrust-to-drag balance, not the
   thrust itself: the misfit falls only from 0.59 m/s at 6 N to 0.53 m/s at 50 N with ever larger
   drag. So ``F_N`` carries a Gaussian prior centred on the seed's own log-fitted 8.9438 N with a 50 %
   standard deviation, which keeps it where the seed's flight data put it unless Table 4.1 says
@@ -22,7 +22,7 @@ gives the numbers). The calibrated climb set keeps what Table 4.1 cannot tell an
 the residual standard deviation of a straight line through the five full-throttle rows (SET 2 and
 SET 5 differ by 1.7 m/s at pitches 0.009 rad apart, which no smooth model can fit).
 
-The numbers live in ``model/data/calibrated.csv``, written by ``python -m model.calibration --write``;
+The numbers live in ``model/data/calibrated.csv``, written by ``python -m model.logs.calibration --write``;
 importing this module only reads them (and registers the preset), it never fits.
 """
 
@@ -38,7 +38,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Sequence
 
-from model.params import AeroCoefficients, Params, get_preset, register_preset
+from model.flight.params import AeroCoefficients, Params, get_preset, register_preset
 
 __all__ = [
     "DATA_FILE",
@@ -112,10 +112,10 @@ def climb_check(params: Params, table=None, start_airspeed_m_s: float = 11.0, af
     """
     import numpy as np
 
-    from model.dynamics import ground_velocity, initial_state, mode_constants
-    from model.integrate import FastIntegrator
-    from model.power import load_power_table
-    from model.steady import steady_state
+    from model.flight.dynamics import ground_velocity, initial_state, mode_constants
+    from model.flight.integrate import FastIntegrator
+    from model.flight.power import load_power_table
+    from model.flight.steady import steady_state
 
     t = load_power_table() if table is None else table
     pitch = t["pitch_rad"].to_numpy(dtype=float)
@@ -139,7 +139,7 @@ def table_scatter_m_s(table=None) -> float:
     """Residual standard deviation of a straight line climb rate(pitch) through the full-throttle rows [m/s]."""
     import numpy as np
 
-    from model.power import load_power_table
+    from model.flight.power import load_power_table
 
     t = load_power_table() if table is None else table
     full = t[t["throttle"] == t["throttle"].max()]
@@ -182,8 +182,8 @@ def calibrate(table=None, base: Params | None = None) -> Calibration:
     import numpy as np
     from scipy.optimize import least_squares
 
-    from model.power import load_power_table
-    from model.steady import steady_state
+    from model.flight.power import load_power_table
+    from model.flight.steady import steady_state
 
     t = load_power_table() if table is None else table
     base = get_preset("seed-2018") if base is None else base
@@ -222,7 +222,7 @@ def write(path: str | Path | None = None) -> Path:
     p = _data_path() if path is None else Path(path)
     lines = [
         "# The 'calibrated' preset (model/calibration.py): the seed's glide set and a climb set fitted to",
-        "# Table 4.1. Written by `python -m model.calibration --write`; do not edit by hand.",
+        "# Table 4.1. Written by `python -m model.logs.calibration --write`; do not edit by hand.",
         "section,key,value",
     ]
     for section in _SECTIONS:
@@ -237,8 +237,8 @@ def write(path: str | Path | None = None) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m model.calibration --write`` rewrites the stored preset; ``--check`` exits 1 if it is stale."""
-    ap = argparse.ArgumentParser(prog="python -m model.calibration", description="the calibrated preset")
+    """``python -m model.logs.calibration --write`` rewrites the stored preset; ``--check`` exits 1 if it is stale."""
+    ap = argparse.ArgumentParser(prog="python -m model.logs.calibration", description="the calibrated preset")
     g = ap.add_mutually_exclusive_group(required=True)
     g.add_argument("--write", action="store_true", help="recompute and write model/data/calibrated.csv")
     g.add_argument("--check", action="store_true", help="exit 1 if recomputing differs from the stored numbers")

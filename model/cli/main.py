@@ -19,8 +19,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from model.params import Params, dump_params, get_preset, load_params, preset_names, validate_params
-from model.power import POWER_KINDS
+from model.flight.params import Params, dump_params, get_preset, load_params, preset_names, validate_params
+from model.flight.power import POWER_KINDS
 
 __all__ = ["main", "build_parser", "CliError"]
 
@@ -55,7 +55,7 @@ def params_from_args(args: argparse.Namespace) -> Params:
 
 def add_scenario_options(p: argparse.ArgumentParser) -> None:
     """The scenario flags of ``robird plan`` (shared with ``robird study``)."""
-    from model.planner import Grid, Scenario
+    from model.plan.planner import Grid, Scenario
 
     d, g = Scenario(), Grid()
     p.add_argument("--start", nargs=2, type=float, metavar=("X", "H"), default=list(d.start_m), help="start x and altitude [m]")
@@ -75,7 +75,7 @@ def add_scenario_options(p: argparse.ArgumentParser) -> None:
 
 
 def scenario_from_args(args: argparse.Namespace):
-    from model.planner import Grid, Scenario
+    from model.plan.planner import Grid, Scenario
 
     grid = Grid(n_pitch=args.pitches, pitch_range_rad=tuple(args.pitch_range), n_thrust=args.thrusts,
                 thrust_range=tuple(args.thrust_range))
@@ -86,7 +86,7 @@ def scenario_from_args(args: argparse.Namespace):
 def params_with_wind(args: argparse.Namespace) -> Params:
     import dataclasses
 
-    from model.params import Wind
+    from model.flight.params import Wind
 
     params = params_from_args(args)
     if getattr(args, "wind", None) is not None:
@@ -128,7 +128,7 @@ def _add_params(sub) -> None:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from model.planner import plan
+    from model.plan.planner import plan
 
     scenario = scenario_from_args(args)
     params = params_with_wind(args)
@@ -203,7 +203,7 @@ _SIM_COLUMNS = ("t_s", "x_m", "h_m", "vx_m_s", "vh_m_s", "u_b_m_s", "w_b_m_s", "
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from model.integrate import simulate
+    from model.flight.integrate import simulate
 
     params = params_with_wind(args)
     if args.mode == "glide" and args.thrust not in (None, 0.0):
@@ -265,7 +265,7 @@ REGISTRARS: list[Callable] = [_add_params, _add_plan, _add_simulate]
 
 def _model_registrars() -> list[Callable]:
     regs = list(REGISTRARS)
-    for module, attr in (("model.logs_cli", "register"), ("model.studies_cli", "register")):
+    for module, attr in (("model.cli.logs", "register"), ("model.cli.studies", "register")):
         try:
             mod = __import__(module, fromlist=[attr])
         except ModuleNotFoundError as exc:

@@ -32,11 +32,11 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
-from model.dynamics import W_B, ModeConstants, body_from_air_velocity, ground_velocity, mode_constants, rhs
-from model.integrate import FastIntegrator, RunStatus
-from model.logs import FlightLog, Segment, SegmentOptions
-from model.params import AeroCoefficients, Params, Wind, validate_params
-from model.power import PowerModel, make_power_model
+from model.flight.dynamics import W_B, ModeConstants, body_from_air_velocity, ground_velocity, mode_constants, rhs
+from model.flight.integrate import FastIntegrator, RunStatus
+from model.logs.loader import FlightLog, Segment, SegmentOptions
+from model.flight.params import AeroCoefficients, Params, Wind, validate_params
+from model.flight.power import PowerModel, make_power_model
 
 __all__ = [
     "GLIDE_NAMES",
@@ -501,7 +501,7 @@ def _as_logs(logs: FlightLog | Iterable[FlightLog]) -> list[FlightLog]:
         raise ValueError("logs: at least one flight log is needed")
     for lg in out:
         if not isinstance(lg, FlightLog):
-            raise ValueError(f"logs: expected FlightLog objects (model.logs.load_log), got {type(lg).__name__}")
+            raise ValueError(f"logs: expected FlightLog objects (model.logs.loader.load_log), got {type(lg).__name__}")
     names = [lg.name for lg in out]
     if len(set(names)) != len(names):
         raise ValueError(f"logs: names must be distinct, got {names}")
@@ -703,7 +703,7 @@ def simulate_segment(
         stall or reverse flight the last state is held.
     """
     if not isinstance(segment, Segment):
-        raise ValueError(f"segment: expected a model.logs.Segment, got {type(segment).__name__}")
+        raise ValueError(f"segment: expected a model.logs.loader.Segment, got {type(segment).__name__}")
     validate_params(params)
     prob = _Problem([[segment]], segment.mode, params, (), params.aero(segment.mode), None, False,
                     initial=[initial] if initial is not None else None)
@@ -738,7 +738,7 @@ def power_table(logs: FlightLog | Iterable[FlightLog], options: SegmentOptions |
 
 def fit_power(logs: FlightLog | Iterable[FlightLog], kind: str = "quadratic", options: SegmentOptions | None = None,
               cubic_a2_W: float = 0.0) -> PowerModel:
-    """A power model P(throttle) (:mod:`model.power`) fitted to the logs' climb segments.
+    """A power model P(throttle) (:mod:`model.flight.power`) fitted to the logs' climb segments.
 
     Throttle levels are rounded to 0.01 and averaged per level, as the seed averaged Table 4.1.
     """

@@ -27,7 +27,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from model.params import AeroCoefficients, Params
+from model.flight.params import AeroCoefficients, Params
 
 __all__ = [
     "STATE_NAMES",

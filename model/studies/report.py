@@ -1,7 +1,7 @@
 """Plotly figures of the studies and self-contained HTML pages: the report rendering used by the CLI's
 ``--html`` and reused by the dashboard, so both show the same pictures.
 
-Every ``make_*_figure`` is a pure function of a study result (:mod:`model.studies`) returning a
+Every ``make_*_figure`` is a pure function of a study result (:mod:`model.studies.all_studies`) returning a
 ``plotly.graph_objects.Figure``; :func:`write_html` puts figures in one page that embeds plotly.js, so
 the file opens offline and can be mailed. Pitch stays in radians, as in the seed's figures.
 """
@@ -18,7 +18,7 @@ import numpy as np
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
-from model.studies import (
+from model.studies.all_studies import (
     EnergySurface,
     MissionSummary,
     MonteCarloStudy,

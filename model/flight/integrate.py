@@ -3,7 +3,7 @@
 * :class:`ReferenceIntegrator` -- ``scipy.integrate.solve_ivp`` (RK45, tight tolerances), one call per
   candidate, with terminal events: the seed's ode45, made exact.
 * :class:`FastIntegrator` -- an adaptive Rosenbrock method of order 4(3), compiled
-  (:mod:`model.kernels`), that advances a whole batch of candidates in one call, each with its own
+  (:mod:`model.flight.kernels`), that advances a whole batch of candidates in one call, each with its own
   steps. The ``W|W|`` induced-drag term relaxes the body-z velocity with time constants down to a few
   milliseconds at the climb set's speeds (eigenvalues to -200 /s against a slow -0.2 /s), which caps
   explicit Runge-Kutta steps by stability, not accuracy; a linearly implicit method takes steps sized
@@ -23,8 +23,8 @@ from typing import Protocol
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from model import kernels
-from model.dynamics import (
+from model.flight import kernels
+from model.flight.dynamics import (
     EVENT_REACHED_X,
     EVENT_REVERSED,
     EVENT_STALLED,
@@ -181,7 +181,7 @@ class Integrator(Protocol):
 
 
 # --------------------------------------------------------------------------------------------------
-# Fast: the compiled per-run Rosenbrock 4(3) of model.kernels.
+# Fast: the compiled per-run Rosenbrock 4(3) of model.flight.kernels.
 
 _CONST_FIELDS = tuple(f.name for f in dataclasses.fields(ModeConstants))
 
@@ -476,8 +476,8 @@ def simulate(
     power_W : float
         Electrical power while flying, for the energy column [W].
     """
-    from model.dynamics import initial_state, mode_constants
-    from model.params import finite_float, validate_params
+    from model.flight.dynamics import initial_state, mode_constants
+    from model.flight.params import finite_float, validate_params
 
     validate_params(params)
     if mode not in ("glide", "climb"):

@@ -1,7 +1,7 @@
 """``robird study surface|thrust|sensitivity|mission``: the seed's studies from the command line.
 
 Every study takes the scenario flags of ``robird plan`` and prints a readable report, or ``--json`` /
-``--csv``; ``--html FILE`` also writes a self-contained plotly page (:mod:`model.report`). Progress
+``--csv``; ``--html FILE`` also writes a self-contained plotly page (:mod:`model.studies.report`). Progress
 goes to stderr (a live line on a terminal), results to stdout. Exit status 0, or 3 when the
 scenario has no feasible plan (as ``robird plan``); bad input raises ValueError (one line, exit 1).
 """
@@ -16,8 +16,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from model.cli import add_scenario_options, params_with_wind, scenario_from_args
-from model.params import params_from_dict
+from model.cli.main import add_scenario_options, params_with_wind, scenario_from_args
+from model.flight.params import params_from_dict
 
 __all__ = ["register", "load_fit_json", "format_surface", "format_thrust", "format_sensitivity", "format_monte_carlo",
            "format_mission"]
@@ -72,7 +72,7 @@ def _emit(args, result, text: str, frame, title: str, feasible: bool, notes=()) 
     else:
         print(text)
     if args.html:
-        from model.report import figures_for, write_html
+        from model.studies.report import figures_for, write_html
 
         path = write_html(args.html, figures_for(result), title, notes)
         print(f"wrote {path}", file=sys.stderr)
@@ -112,7 +112,7 @@ def format_surface(r) -> str:
 
 
 def _cmd_surface(args) -> int:
-    from model.studies import energy_surface
+    from model.studies.all_studies import energy_surface
 
     scenario, params = scenario_from_args(args), params_with_wind(args)
     r = energy_surface(scenario, params, refine=args.refine, integrator=_integrator(args),
@@ -143,7 +143,7 @@ def format_thrust(r) -> str:
 
 
 def _cmd_thrust(args) -> int:
-    from model.studies import thrust_study
+    from model.studies.all_studies import thrust_study
 
     scenario, params = scenario_from_args(args), params_with_wind(args)
     r = thrust_study(scenario, params, refine=not args.no_refine, integrator=_integrator(args),
@@ -160,9 +160,9 @@ def load_fit_json(path: str | Path) -> dict:
 
     Accepts the output of ``robird fit --json`` (``mode``, ``names``, ``coefficients``, ``stderr``,
     ``correlation``) or the same with ``covariance`` instead of ``stderr`` and ``correlation`` (the
-    attributes of ``model.identify.FitResult``); optionally ``"params"`` in the ``robird params
+    attributes of ``model.logs.identify.FitResult``); optionally ``"params"`` in the ``robird params
     --dump`` form, which then replaces the command's parameters. Returns keyword arguments for
-    :func:`model.studies.monte_carlo` (``mode, names, mean, covariance`` and ``params`` when given).
+    :func:`model.studies.all_studies.monte_carlo` (``mode, names, mean, covariance`` and ``params`` when given).
     """
     import numpy as np
 
@@ -242,7 +242,7 @@ def format_monte_carlo(mc) -> str:
 
 
 def _cmd_sensitivity(args) -> int:
-    from model.studies import (
+    from model.studies.all_studies import (
         DEFAULT_CHANGES_PCT,
         SEED_COEFFICIENTS,
         all_coefficients,
@@ -279,7 +279,7 @@ def _cmd_sensitivity(args) -> int:
     else:
         print(format_sensitivity(r) + ("\n\n" + format_monte_carlo(mc) if mc is not None else ""))
     if args.html:
-        from model.report import figures_for, write_html
+        from model.studies.report import figures_for, write_html
 
         figs = figures_for(r) + (figures_for(mc) if mc is not None else [])
         print(f"wrote {write_html(args.html, figs, 'Robird: sensitivity of the optimum')}", file=sys.stderr)
@@ -305,7 +305,7 @@ def format_mission(m) -> str:
 
 
 def _cmd_mission(args) -> int:
-    from model.studies import mission_summary
+    from model.studies.all_studies import mission_summary
 
     scenario, params = scenario_from_args(args), params_with_wind(args)
     m = mission_summary(scenario, params, battery_Wh=args.battery_wh, usable_fraction=args.usable,
@@ -320,7 +320,7 @@ def _cmd_mission(args) -> int:
 
 def register(sub) -> None:
     """Add ``robird study`` with its sub-commands to the argparse sub-parsers ``sub``."""
-    from model.studies import DEFAULT_BATTERY_WH, DEFAULT_WORKERS
+    from model.studies.all_studies import DEFAULT_BATTERY_WH, DEFAULT_WORKERS
 
     p = sub.add_parser("study", help="the seed's studies: energy surface, thrust study, sensitivity, mission",
                        description="The seed report's studies (chapter 4.1) on the fast planner. Every study "
