@@ -394,9 +394,9 @@ class ClientApp:
         try:
             log = load_log(content, name=name)
         except ImportError:
-            self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.loader).")
+            self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.load_log).")
             return
-        except ValueError as exc:  # model.logs.loader.LogError names the file, the column and the row
+        except ValueError as exc:  # model.logs.LogError names the file, the column and the row
             self.notify("Log rejected", str(exc))
             return
         self.session.add_log(log)

@@ -229,7 +229,7 @@ class Session:
         return name
 
     def add_log(self, log: Any, overlay: bool = True) -> str:
-        """Keep a loaded :class:`model.logs.loader.FlightLog` under its name; overlay it by default."""
+        """Keep a loaded :class:`model.logs.FlightLog` under its name; overlay it by default."""
         name = str(getattr(log, "name", None) or f"log {len(self.logs) + 1}")
         with self._cond:
             self.logs[name] = log
@@ -430,12 +430,12 @@ class Session:
 
 
 # --------------------------------------------------------------------------------------------------
-# flight logs (through model.logs.loader / model.logs.identify)
+# flight logs (through model.logs.load_log / model.logs.identify)
 
 
 def load_log(content: bytes | str, name: str | None = None) -> Any:
-    """Check and load a CSV flight log with the model's loader (raises ``model.logs.loader.LogError``)."""
-    from model.logs.loader import load_log as _load
+    """Check and load a CSV flight log with the model's loader (raises ``model.logs.LogError``)."""
+    from model.logs import load_log as _load
 
     return _load(content, name=name, max_bytes=MAX_UPLOAD_BYTES)
 

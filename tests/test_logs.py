@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from model.logs.loader import FIELDS, LogError, SegmentOptions, load_log, parse_mapping, parse_units
+from model.logs import FIELDS, LogError, SegmentOptions, load_log, parse_mapping, parse_units
 
 HEADER = "time_s,ground_speed_m_s,altitude_m,pitch_rad,throttle"
 

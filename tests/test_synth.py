@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from model.logs.loader import load_log
+from model.logs import load_log
 from model.flight.params import get_preset
 from model.logs.synth import STYLE_OPTIONS, LogSpec, Noise, Phase, csv_text, generate, sample_specs, write_sample_logs
 

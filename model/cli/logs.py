@@ -7,7 +7,7 @@ import json
 import math
 
 from model.cli.main import CliError, add_params_options, params_from_args
-from model.logs.loader import FlightLog, SegmentOptions, load_log, parse_mapping, parse_units
+from model.logs import FlightLog, SegmentOptions, load_log, parse_mapping, parse_units
 
 __all__ = ["register", "format_inspect", "format_fit"]
 
@@ -47,7 +47,7 @@ def _load_all(args: argparse.Namespace) -> list[FlightLog]:
 
 
 def _field_of(canonical: str) -> str:
-    from model.logs.loader import FIELDS
+    from model.logs import FIELDS
 
     return next((k for k, f in FIELDS.items() if f.canonical == canonical), "")
 
@@ -65,7 +65,7 @@ def format_inspect(log: FlightLog, options: SegmentOptions) -> str:
     lines = [f"{log.name}: {log.rows_read} rows read, {log.duration_s:.2f} s of flight; rows at {log.source_rate_hz:g} Hz, "
              f"common time base {log.rate_hz:g} Hz ({len(log.data)} samples)"]
     lines.append("  mapping:")
-    from model.logs.loader import FIELDS
+    from model.logs import FIELDS
 
     for key, unit in log.units.items():
         canon = FIELDS[key].canonical

@@ -34,7 +34,7 @@ from scipy.optimize import least_squares
 
 from model.flight.dynamics import W_B, ModeConstants, body_from_air_velocity, ground_velocity, mode_constants, rhs
 from model.flight.integrate import FastIntegrator, RunStatus
-from model.logs.loader import FlightLog, Segment, SegmentOptions
+from model.logs.flight_log import FlightLog, Segment, SegmentOptions
 from model.flight.params import AeroCoefficients, Params, Wind, validate_params
 from model.flight.power import PowerModel, make_power_model
 
@@ -501,7 +501,7 @@ def _as_logs(logs: FlightLog | Iterable[FlightLog]) -> list[FlightLog]:
         raise ValueError("logs: at least one flight log is needed")
     for lg in out:
         if not isinstance(lg, FlightLog):
-            raise ValueError(f"logs: expected FlightLog objects (model.logs.loader.load_log), got {type(lg).__name__}")
+            raise ValueError(f"logs: expected FlightLog objects (model.logs.load_log), got {type(lg).__name__}")
     names = [lg.name for lg in out]
     if len(set(names)) != len(names):
         raise ValueError(f"logs: names must be distinct, got {names}")
@@ -703,7 +703,7 @@ def simulate_segment(
         stall or reverse flight the last state is held.
     """
     if not isinstance(segment, Segment):
-        raise ValueError(f"segment: expected a model.logs.loader.Segment, got {type(segment).__name__}")
+        raise ValueError(f"segment: expected a model.logs.Segment, got {type(segment).__name__}")
     validate_params(params)
     prob = _Problem([[segment]], segment.mode, params, (), params.aero(segment.mode), None, False,
                     initial=[initial] if initial is not None else None)

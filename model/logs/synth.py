@@ -18,7 +18,7 @@ then measured the way the Robird's sensors would:
   resistance, with noise.
 
 Three column styles write the same flight the way different exports do: ``canonical`` (the schema of
-:mod:`model.logs.loader`, SI), ``ardupilot`` (``TimeUS``, ``GPS.Spd``, ``BARO.Alt``, ``ATT.Pitch`` in degrees,
+:mod:`model.logs.schema`, SI), ``ardupilot`` (``TimeUS``, ``GPS.Spd``, ``BARO.Alt``, ``ATT.Pitch`` in degrees,
 ``CTUN.ThO``, ``BAT.Volt``, ``BAT.Curr``; loads through the alias table) and ``custom`` (names no alias
 knows, north/east velocities in km/h, altitude in ft, throttle in percent: it needs ``--columns`` and
 ``--units``, given in :data:`STYLE_OPTIONS`).
@@ -42,7 +42,7 @@ import pandas as pd
 
 from model.flight.dynamics import ground_velocity, initial_state, mode_constants, reproject
 from model.flight.integrate import FastIntegrator, RunStatus
-from model.logs.loader import SCHEMA_MARKDOWN
+from model.logs.schema import SCHEMA_MARKDOWN
 from model.flight.params import Params, Wind, get_preset, params_to_dict, validate_params
 from model.flight.power import PowerModel, make_power_model
 
@@ -63,7 +63,7 @@ __all__ = [
 
 STYLES = ("canonical", "ardupilot", "custom")
 
-#: The ``columns`` and ``units`` arguments of :func:`model.logs.loader.load_log` each style needs (the
+#: The ``columns`` and ``units`` arguments of :func:`model.logs.load.load_log` each style needs (the
 #: canonical and ArduPilot styles load through the alias table alone).
 STYLE_OPTIONS: dict[str, dict[str, str]] = {
     "canonical": {},
