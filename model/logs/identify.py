@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Iterable, Sequence
+from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 import pandas as pd
@@ -74,45 +74,33 @@ def _mode_names(mode: str) -> tuple[str, ...]:
 # the least-squares problem
 
 
-class _Problem:
-    """Segments of one mode from several logs, and the parameter vector the fit changes.
+class _Unknowns:
+    """What the fit changes: the layout of the vector x, its start, bounds and steps, and what it means.
 
     Layout of x: free coefficients (``names``), then the wind per log when ``wind`` (x, or x and h),
     then the initial body-x airspeed u_b per segment when ``fit_initial``; the initial body-z velocity
     is then the one at which the fast body-z mode has settled (its time constant is a few hundredths
     of a second, so it has after the trimmed start of a segment), which keeps a free initial w_b from
-    fitting the noise of the first samples through that fast mode. Residuals: per segment, its vx then
-    its vh samples.
+    fitting the noise of the first samples through that fast mode.
     """
 
-    def __init__(self, seg_lists: Sequence[Sequence[Segment]], mode: str, params: Params, names: Sequence[str],
-                 base_aero: AeroCoefficients, wind: str | None, fit_initial: bool, fixed_wind: Sequence[Wind] | None = None,
-                 initial: Sequence[tuple[float, float]] | None = None):
-        self.mode = mode
-        self.params = params
+    def __init__(self, segs: Sequence[Segment], seg_log: np.ndarray, names: Sequence[str], base_aero: AeroCoefficients,
+                 wind: str | None, fit_initial: bool, fixed_wind: Sequence[Wind]):
+        self.segs = segs
+        self.seg_log = seg_log  # shape (n_segments,), the log of each segment
         self.names = tuple(names)
         self.base_aero = base_aero
-        self.segs = [s for segs in seg_lists for s in segs]
-        self.seg_log = np.array([i for i, segs in enumerate(seg_lists) for _ in segs], dtype=int)
-        self.n_logs = len(seg_lists)
         self.wind = wind  # None, 'x' (horizontal wind per log) or 'xh' (both components)
         self.nwl = {None: 0, "x": 1, "xh": 2}[wind]  # wind unknowns per log
         self.fit_initial = fit_initial
-        self.fixed_wind = list(fixed_wind) if fixed_wind is not None else [params.wind] * self.n_logs
+        self.fixed_wind = list(fixed_wind)  # per log: start of the fitted wind components, value of the others
         self.k = len(self.names)
-        self.nw = self.nwl * self.n_logs
+        self.nw = self.nwl * len(self.fixed_wind)
         self.ni = len(self.segs) if fit_initial else 0
-        self.initial = None if initial is None else [tuple(map(float, v)) for v in initial]
         self.n_params = self.k + self.nw + self.ni
-        # residual layout
-        sizes = np.array([s.n_samples for s in self.segs])
-        self.row0 = np.concatenate([[0], np.cumsum(2 * sizes)])
-        self.data = np.concatenate([np.concatenate([s.vx_m_s, s.vh_m_s]) for s in self.segs])
-        self.n_res = int(self.row0[-1])
-        self._cache: tuple[bytes, np.ndarray, np.ndarray] | None = None
 
-    # ---- parameter vector
     def x0(self) -> np.ndarray:
+        """The start, shape (n_params,): ``base_aero``, ``fixed_wind``, each segment's mean initial airspeed."""
         parts = [np.array([getattr(self.base_aero, n) for n in self.names], dtype=float)]
         if self.wind:
             parts.append(np.array([[w.x_m_s, w.h_m_s][: self.nwl] for w in self.fixed_wind], dtype=float).ravel())
@@ -124,6 +112,7 @@ class _Problem:
         return np.concatenate(parts)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds of x, each shape (n_params,)."""
         lo = np.full(self.n_params, -np.inf)
         for j, n in enumerate(self.names):
             lo[j] = _LOWER.get(n, -np.inf)
@@ -131,6 +120,7 @@ class _Problem:
         return lo, np.full(self.n_params, np.inf)
 
     def steps(self, x: np.ndarray) -> np.ndarray:
+        """Finite-difference step of each unknown at ``x``, shape (n_params,): relative, with a floor per coefficient."""
         floor = np.ones(self.n_params)
         floor[: self.k] = [_SCALE[n] for n in self.names]
         return _FD_REL * np.maximum(np.abs(x), floor)
@@ -153,20 +143,60 @@ class _Problem:
             winds = self.fixed_wind
         return aero, winds, (x[self.k + self.nw :] if self.fit_initial else None)
 
-    # ---- simulation
-    def predict(self, xs: Sequence[np.ndarray], seg_sets: Sequence[np.ndarray]):
-        """Predicted (vx, vh) of the given segments for each parameter vector, in one integrator batch.
 
-        Returns per parameter vector: {segment: prediction (2n,)}, {segment: run status},
-        {segment: initial ground velocity (vx0, vh0)}.
-        """
+class _Batch(NamedTuple):
+    """Integrator runs, one per (parameter vector b, segment s)."""
+
+    constants: ModeConstants  # of all runs
+    y0: np.ndarray  # shape (4, n_runs), initial state
+    t_max_s: np.ndarray  # shape (n_runs,), the segment's duration [s]
+    owner: list[tuple[int, int]]  # (b, s) of each run
+
+
+class _AtX(NamedTuple):
+    """Everything one evaluation at x gives, kept for the calls that follow at the same x."""
+
+    key: bytes
+    residuals: np.ndarray  # shape (n_res,)
+    status: np.ndarray  # shape (n_segments,), RunStatus
+    start_v: list[tuple[float, float]]  # per segment, initial ground velocity (vx0, vh0) [m/s]
+
+
+class _Problem:
+    """Segments of one mode from several logs: predicted minus measured velocities, and their Jacobian.
+
+    The vector x is laid out and interpreted by :attr:`unknowns` (:class:`_Unknowns`). Residuals: per
+    segment, its vx then its vh samples. Every prediction, and every perturbed column of the
+    Jacobian, is one batch of the fast integrator.
+    """
+
+    def __init__(self, seg_lists: Sequence[Sequence[Segment]], mode: str, params: Params, names: Sequence[str],
+                 base_aero: AeroCoefficients, wind: str | None, fit_initial: bool,
+                 initial: Sequence[tuple[float, float]] | None = None):
+        self.mode = mode
+        self.params = params
+        self.segs = [s for segs in seg_lists for s in segs]
+        self.seg_log = np.array([i for i, segs in enumerate(seg_lists) for _ in segs], dtype=int)
+        self.unknowns = _Unknowns(self.segs, self.seg_log, names, base_aero, wind, fit_initial,
+                                  [params.wind] * len(seg_lists))
+        self.initial = None if initial is None else [tuple(map(float, v)) for v in initial]
+        # residual layout
+        sizes = np.array([s.n_samples for s in self.segs])
+        self.row0 = np.concatenate([[0], np.cumsum(2 * sizes)])
+        self.data = np.concatenate([np.concatenate([s.vx_m_s, s.vh_m_s]) for s in self.segs])
+        self.n_res = int(self.row0[-1])
+        self._at: _AtX | None = None
+
+    # ---- simulation
+    def _batch(self, xs: Sequence[np.ndarray], seg_sets: Sequence[np.ndarray]) -> _Batch | None:
+        """The runs that predict segments ``seg_sets[b]`` for each vector ``xs[b]`` (None: no run)."""
         consts: list[ModeConstants] = []
         u0 = []
         w0 = []
         t_max = []
         owner: list[tuple[int, int]] = []
         for b, (x, segs) in enumerate(zip(xs, seg_sets)):
-            aero, winds, u_fit = self.unpack(x)
+            aero, winds, u_fit = self.unknowns.unpack(x)
             for s in segs:
                 seg = self.segs[s]
                 w = winds[self.seg_log[s]]
@@ -182,11 +212,8 @@ class _Problem:
                     w0.append(ww)
                 t_max.append(seg.duration_s)
                 owner.append((b, int(s)))
-        preds: list[dict[int, np.ndarray]] = [dict() for _ in xs]
-        status: list[dict[int, int]] = [dict() for _ in xs]
-        start_v: list[dict[int, tuple[float, float]]] = [dict() for _ in xs]
         if not owner:
-            return preds, status, start_v
+            return None
         c = ModeConstants.concat(consts)
         u0 = np.array(u0, dtype=float)
         w0 = np.array(w0, dtype=float)
@@ -194,8 +221,23 @@ class _Problem:
         if todo.any():
             w0[todo] = _settled_w(u0[todo], c.take(np.flatnonzero(todo)))
         y0 = np.stack([u0, w0, np.zeros_like(u0), np.zeros_like(u0)])
+        return _Batch(c, y0, np.array(t_max), owner)
+
+    def predict(self, xs: Sequence[np.ndarray], seg_sets: Sequence[np.ndarray]):
+        """Predicted (vx, vh) of the given segments for each parameter vector, in one integrator batch.
+
+        Returns per parameter vector: {segment: prediction (2n,)}, {segment: run status},
+        {segment: initial ground velocity (vx0, vh0)}.
+        """
+        preds: list[dict[int, np.ndarray]] = [dict() for _ in xs]
+        status: list[dict[int, int]] = [dict() for _ in xs]
+        start_v: list[dict[int, tuple[float, float]]] = [dict() for _ in xs]
+        batch = self._batch(xs, seg_sets)
+        if batch is None:
+            return preds, status, start_v
+        c, y0, owner = batch.constants, batch.y0, batch.owner
         gx, gh = ground_velocity(y0, c)
-        sol = _INTEGRATOR.solve(y0, c, np.array(t_max))
+        sol = _INTEGRATOR.solve(y0, c, batch.t_max_s)
         times = np.concatenate([self.segs[s].t_s - self.segs[s].t0_s for _, s in owner])
         runs = np.concatenate([np.full(self.segs[s].n_samples, r) for r, (_, s) in enumerate(owner)])
         ys = sol.state_at(times, runs)
@@ -209,43 +251,48 @@ class _Problem:
             start += n
         return preds, status, start_v
 
-    def residuals(self, x: np.ndarray) -> np.ndarray:
+    # ---- residuals and their Jacobian
+    def _evaluate(self, x: np.ndarray) -> _AtX:
         key = x.tobytes()
-        if self._cache is not None and self._cache[0] == key:
-            return self._cache[1]
+        if self._at is not None and self._at.key == key:
+            return self._at
         preds, status, start_v = self.predict([x], [np.arange(len(self.segs))])
         n_seg = len(self.segs)
         r = np.concatenate([preds[0][s] for s in range(n_seg)]) - self.data
-        self._cache = (key, r, np.array([status[0][s] for s in range(n_seg)]), [start_v[0][s] for s in range(n_seg)])
-        return r
+        self._at = _AtX(key, r, np.array([status[0][s] for s in range(n_seg)]), [start_v[0][s] for s in range(n_seg)])
+        return self._at
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        return self._evaluate(x).residuals
 
     def status(self, x: np.ndarray) -> np.ndarray:
-        self.residuals(x)
-        return self._cache[2]
+        return self._evaluate(x).status
 
     def initial_velocity(self, x: np.ndarray) -> list[tuple[float, float]]:
         """Initial ground velocity (vx0, vh0) of each segment [m/s]."""
-        self.residuals(x)
-        return self._cache[3]
+        return self._evaluate(x).start_v
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
+        """Forward differences, shape (n_res, n_params); a column only integrates the segments it affects."""
         r0 = self.residuals(x)
-        h = self.steps(x)
+        unknowns = self.unknowns
+        h = unknowns.steps(x)
         xs, sets = [], []
-        for j in range(self.n_params):
+        for j in range(unknowns.n_params):
             xj = x.copy()
             xj[j] += h[j]
             xs.append(xj)
-            sets.append(self.affected(j))
+            sets.append(unknowns.affected(j))
         preds, _, _ = self.predict(xs, sets)
-        J = np.zeros((self.n_res, self.n_params))
-        for j in range(self.n_params):
+        J = np.zeros((self.n_res, unknowns.n_params))
+        for j in range(unknowns.n_params):
             for s, pred in preds[j].items():
                 a, b = self.row0[s], self.row0[s + 1]
                 J[a:b, j] = (pred - self.data[a:b] - r0[a:b]) / h[j]
         return J
 
     def blocks(self) -> list[tuple[int, int]]:
+        """Row ranges of the residuals, one per segment and velocity (the runs the covariance correlates within)."""
         out = []
         for s, seg in enumerate(self.segs):
             a, n = int(self.row0[s]), seg.n_samples
@@ -471,10 +518,10 @@ def _errors(problem: _Problem, x: np.ndarray, log_names: Sequence[str]):
 
 
 def _solve(problem: _Problem, max_nfev: int) -> tuple[np.ndarray, bool, str, int]:
-    x0 = problem.x0()
-    if problem.n_params == 0:
+    x0 = problem.unknowns.x0()
+    if problem.unknowns.n_params == 0:
         return x0, True, "nothing to fit", 0
-    lo, hi = problem.bounds()
+    lo, hi = problem.unknowns.bounds()
     x0 = np.clip(x0, lo, hi)
     res = least_squares(problem.residuals, x0, jac=problem.jacobian, bounds=(lo, hi), x_scale="jac", method="trf",
                         max_nfev=max_nfev)
@@ -544,7 +591,7 @@ def evaluate(
     prob = _Problem(seg_lists, mode, params, (), params.aero(mode), wind_kind, fit_initial)
     x, _, _, _ = _solve(prob, max_nfev)
     mae, rmse, bias = _errors(prob, x, [lg.name for lg in logs])
-    _, winds, _ = prob.unpack(x)
+    _, winds, _ = prob.unknowns.unpack(x)
     iv = prob.initial_velocity(x)
     st = prob.status(x)
     return Evaluation(mae=mae, rmse=rmse, bias=bias,
@@ -560,12 +607,13 @@ def _fit_one(logs, seg_lists, mode, params, names, wind, fit_initial, max_nfev) 
     r = prob.residuals(x)
     cov_full = _sandwich_covariance(J, r, prob.blocks())
     se_full = np.sqrt(np.clip(np.diag(cov_full), 0.0, None))
-    k = prob.k
+    unknowns = prob.unknowns
+    k = unknowns.k
     cov = cov_full[:k, :k]
     with np.errstate(invalid="ignore", divide="ignore"):
         d = np.sqrt(np.diag(cov))
         corr = cov / np.outer(d, d)
-    aero, winds, _ = prob.unpack(x)
+    aero, winds, _ = unknowns.unpack(x)
     iv = prob.initial_velocity(x)
     log_names = [lg.name for lg in logs]
     mae, rmse, bias = _errors(prob, x, log_names)
@@ -575,18 +623,18 @@ def _fit_one(logs, seg_lists, mode, params, names, wind, fit_initial, max_nfev) 
     if bad:
         ok = False
         msg = f"{msg}; simulations that did not complete: {'; '.join(bad)}"
-    lo, _ = prob.bounds()
+    lo, _ = unknowns.bounds()
     at_bound = [n for j, n in enumerate(names) if np.isfinite(lo[j]) and x[j] <= lo[j] + 1e-9]
     if at_bound:
         msg += f"; {', '.join(at_bound)} at the lower bound (0): the logs do not identify it and its standard error is not meaningful"
-    if np.linalg.matrix_rank(J.T @ J) < prob.n_params:
+    if np.linalg.matrix_rank(J.T @ J) < unknowns.n_params:
         msg += "; the Jacobian is rank deficient: some coefficients are not identified by these logs"
     wind_d = wind_se = None
     if wind:
-        wse = se_full[k : k + prob.nw].reshape(-1, prob.nwl)
+        wse = se_full[k : k + unknowns.nw].reshape(-1, unknowns.nwl)
         wind_d = {n: winds[i] for i, n in enumerate(log_names)}
         # a component held fixed has no standard error: 0
-        wind_se = {n: Wind(float(wse[i, 0]), float(wse[i, 1]) if prob.nwl == 2 else 0.0) for i, n in enumerate(log_names)}
+        wind_se = {n: Wind(float(wse[i, 0]), float(wse[i, 1]) if unknowns.nwl == 2 else 0.0) for i, n in enumerate(log_names)}
     fitted = params.with_aero(mode, aero)
     return FitResult(
         mode=mode, names=tuple(names),
@@ -631,7 +679,7 @@ def fit(
         ``params``.
     fit_initial : bool
         Fit each segment's initial airspeed too (default; the body-z velocity starts settled, see
-        :class:`_Problem`); otherwise hold the initial velocity at the mean of the first
+        :class:`_Unknowns`); otherwise hold the initial velocity at the mean of the first
         ``options.n_initial`` samples, as the seed did.
     options : SegmentOptions, optional
         How the logs are split and preprocessed.
@@ -707,7 +755,7 @@ def simulate_segment(
     validate_params(params)
     prob = _Problem([[segment]], segment.mode, params, (), params.aero(segment.mode), None, False,
                     initial=[initial] if initial is not None else None)
-    r = prob.residuals(prob.x0())
+    r = prob.residuals(prob.unknowns.x0())
     n = segment.n_samples
     pred = r + prob.data
     return segment.t_s.copy(), pred[:n], pred[n:]
