@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+import types
 
 import numpy as np
 import pytest
 
-from model.logs import FIELDS, LogError, SegmentOptions, load_log, parse_mapping, parse_units
+from model.logs import FIELDS, READERS, LogError, SegmentOptions, load_log, parse_mapping, parse_units
 
 HEADER = "time_s,ground_speed_m_s,altitude_m,pitch_rad,throttle"
 
@@ -252,6 +255,34 @@ def test_parse_helpers():
     assert parse_units("time=us,speed=kmh,throttle=%,pitch=degrees") == {"time": "us", "speed": "km/h",
                                                                           "throttle": "percent", "pitch": "deg"}
     assert parse_mapping(None) == {} and set(FIELDS) >= {"time", "speed", "altitude", "pitch", "throttle"}
+
+
+def test_the_suffix_picks_the_reader_and_anything_else_is_csv(tmp_path, monkeypatch):
+    calls = []
+    fake = types.ModuleType("fake_reader")
+    fake.read = lambda source, **kw: calls.append((source, kw)) or "a FlightLog"
+    monkeypatch.setitem(sys.modules, "fake_reader", fake)
+    monkeypatch.setitem(READERS, ".fake", "fake_reader:read")
+    p = tmp_path / "flight.FAKE"
+    p.write_bytes(b"\x00 not csv")
+    assert load_log(p, columns="time=TimeUS", units="time=us", rate_hz=20.0) == "a FlightLog"
+    (source, kw), = calls
+    assert source == p and kw["columns"] == {"time": "TimeUS"} and kw["units"] == {"time": "us"} and kw["rate_hz"] == 20.0
+    assert load_log(b"\x00", name="upload.fake") == "a FlightLog"  # an upload: the suffix of its name
+    # other suffixes and nameless uploads are CSV
+    text = "\n".join([HEADER] + _rows(30)) + "\n"
+    other = tmp_path / "flight.log"
+    other.write_text(text)
+    assert load_log(other).rows_read == 30
+    assert load_log(text.encode()).name == "<upload>"
+    assert len(calls) == 2
+
+
+def test_importing_the_package_loads_nothing_heavy():
+    code = ("import sys, model.logs; from model.logs import load_log, FlightLog, FIELDS; "
+            "print('pandas' in sys.modules, 'scipy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "False"]
 
 
 # --------------------------------------------------------------------------------------------------
