@@ -135,6 +135,7 @@ class _Table:
 
     @property
     def n_rows(self) -> int:
+        """Data rows in the file (blank ones included)."""
         return int(self.cells.shape[0])
 
 
@@ -225,6 +226,7 @@ def _parse_numbers(label: str, table: _Table, resolved: dict[str, Column], units
 
 
 def _row_ref(row: int, line_of: np.ndarray) -> str:
+    """``row 3 (line 5)``: how messages point at data row ``row`` (0-based) whose file lines are ``line_of``."""
     return f"row {row + 1} (line {int(line_of[row])})"
 
 
@@ -247,13 +249,15 @@ class _Rows:
         return self.values["time"]
 
     def ref(self, row: int) -> str:
-        """``row 3 (line 5)``: how messages point at a kept row."""
+        """How messages point at the kept row ``row`` (0-based): ``row 3 (line 5)``."""
         return _row_ref(row, self.line_of)
 
     def source(self, key: str) -> str:
+        """The column the field ``key`` is read from."""
         return self.columns[key].source
 
     def drop(self, mask: np.ndarray, reason: str) -> None:
+        """Drop the rows where ``mask`` (shape (m,)) is True, counting them under ``reason``."""
         n = int(mask.sum())
         if n:
             self.dropped[reason] = self.dropped.get(reason, 0) + n
@@ -279,6 +283,7 @@ def _drop_untimed(rows: _Rows) -> None:
 
 
 def _check_time_order(rows: _Rows) -> None:
+    """Time that decreases is refused (repeats are for :func:`_merge_same_time`)."""
     t = rows.time_s
     dec = np.flatnonzero(np.diff(t) < 0)
     if dec.size:
@@ -323,6 +328,7 @@ def _merge_same_time(rows: _Rows) -> None:
 
 
 def _check_time_gaps(rows: _Rows, max_gap_s: float) -> None:
+    """Consecutive time stamps further apart than ``max_gap_s`` [s] are refused."""
     t = rows.time_s
     gaps = np.flatnonzero(np.diff(t) > max_gap_s)
     if gaps.size:
