@@ -27,7 +27,7 @@ from model.flight import kernels  # noqa: E402
 from model.flight.dynamics import initial_state, jacobian_uw, mode_constants  # noqa: E402
 from model.flight.integrate import FastIntegrator  # noqa: E402
 from model.flight.params import Params  # noqa: E402
-from model.plan.planner import Grid, Scenario, evaluate_candidates, plan  # noqa: E402
+from model.planning.planner import Grid, Scenario, evaluate_candidates, plan  # noqa: E402
 
 
 def _median_time(fn, repeats: int) -> float:

@@ -18,7 +18,8 @@ from pathlib import Path
 from typing import Any, Sequence
 
 
-from model.flight.params import Params, get_preset, load_params, preset_names
+from model.flight.params import Params, load_params
+from model.flight.presets import get_preset, preset_names
 
 from dashboard import figures as F
 from dashboard.panels import (

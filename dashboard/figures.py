@@ -1,6 +1,6 @@
 """Plotly figures of a plan result: pure functions ``make_*_figure(result, ...) -> go.Figure``.
 
-They read a :class:`model.plan.planner.PlanResult` (and, for the overlay, a :class:`LogOverlay`) and draw
+They read a :class:`model.planning.planner.PlanResult` (and, for the overlay, a :class:`LogOverlay`) and draw
 it; no physics is computed here. The paths themselves are drawn in the 3D scene (:mod:`dashboard.scene`).
 
 * :func:`make_velocity_figure` -- velocity traces of the best and a chosen candidate, with a flight

@@ -2,7 +2,7 @@
 
 GUI callbacks (which viser runs on a thread pool, concurrently and possibly out of order) only
 record the newest inputs here (:meth:`Session.update` and friends, all under one lock, each bumping a
-version). One worker thread per tab takes the newest inputs, plans with :func:`model.plan.planner.plan`
+version). One worker thread per tab takes the newest inputs, plans with :func:`model.planning.planner.plan`
 and hands a :class:`Frame` to the view in two steps:
 
 1. ``view.render(frame)`` -- the scene (paths, markers) and the result panel, right after the grid plan
@@ -33,8 +33,9 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
-from model.flight.params import Params, Wind, get_preset, preset_names
-from model.plan.planner import Grid, PlanResult, Scenario, plan, refine_plan
+from model.flight.params import Params, Wind
+from model.flight.presets import get_preset, preset_names
+from model.planning.planner import Grid, PlanResult, Scenario, plan, refine_plan
 
 from dashboard.figures import LogOverlay
 

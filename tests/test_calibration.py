@@ -8,8 +8,10 @@ import sys
 import numpy as np
 import pytest
 
-from model.logs.calibration import FITTED, calibrate, climb_check, load_stored, stored_meta, table_scatter_m_s
-from model.flight.params import get_preset, preset_names
+from model.flight.presets import calibrated_meta as stored_meta
+from model.flight.presets import get_preset, preset_names
+from model.flight.presets import load_calibrated as load_stored
+from model.logs.calibration import FITTED, calibrate, climb_check, table_scatter_m_s
 
 
 def test_preset_is_registered_from_the_stored_numbers():

@@ -14,7 +14,7 @@ import plotly.graph_objects as go
 import pytest
 
 from model.flight.params import Params
-from model.plan.planner import Grid, Scenario, plan
+from model.planning.planner import Grid, Scenario, plan
 
 from dashboard import figures as F
 from dashboard import panels as P

@@ -11,7 +11,8 @@ import pytest
 from model.cli.main import main
 from model.logs.identify import CLIMB_NAMES, GLIDE_NAMES, _sandwich_covariance, evaluate, fit, fit_power, power_table, simulate_segment
 from model.logs.loader import load_log
-from model.flight.params import Wind, get_preset, load_params
+from model.flight.params import Wind, load_params
+from model.flight.presets import get_preset
 from model.logs.synth import LogSpec, Noise, Phase, csv_text, generate
 
 TRUTH = dataclasses.replace(get_preset("seed-2018"), climb=get_preset("calibrated").climb)

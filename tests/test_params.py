@@ -9,13 +9,12 @@ import pytest
 from model.flight.params import (
     Params,
     dump_params,
-    get_preset,
     load_params,
     params_from_dict,
     params_to_dict,
-    preset_names,
     validate_params,
 )
+from model.flight.presets import get_preset, preset_names
 
 
 def test_seed_preset_is_the_report_exactly():

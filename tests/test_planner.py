@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from model.flight.params import Params, Wind
-from model.plan.planner import CANDIDATE_STATUSES, Grid, Scenario, evaluate_candidates, plan
+from model.planning.planner import CANDIDATE_STATUSES, Grid, Scenario, evaluate_candidates, plan
 
 SMALL = Grid(n_pitch=7, n_thrust=5)
 

@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from model.flight.params import Params
-from model.plan.planner import Grid, Scenario, plan
+from model.planning.planner import Grid, Scenario, plan
 from model.flight.power import POWER_KINDS, make_power_model
 from model.studies.all_studies import (
     SEED_COEFFICIENTS,

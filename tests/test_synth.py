@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from model.logs.loader import load_log
-from model.flight.params import get_preset
+from model.flight.presets import get_preset
 from model.logs.synth import STYLE_OPTIONS, LogSpec, Noise, Phase, csv_text, generate, sample_specs, write_sample_logs
 
 SAMPLE_DIR = Path(__file__).resolve().parent.parent / "sample_logs"

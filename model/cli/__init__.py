@@ -1,0 +1,2 @@
+"""The ``robird`` command: ``main`` (parser and dispatch), ``options`` (shared flags), and one module per
+command family: ``params``, ``plan``, ``simulate``, ``logs`` (inspect, fit), ``studies``."""

@@ -6,7 +6,7 @@ import argparse
 import json
 import math
 
-from model.cli.main import CliError, add_params_options, params_from_args
+from model.cli.options import CliError, add_params_options, params_from_args
 from model.logs.loader import FlightLog, SegmentOptions, load_log, parse_mapping, parse_units
 
 __all__ = ["register", "format_inspect", "format_fit"]
@@ -158,7 +158,8 @@ def format_fit(result, start) -> str:
 
 def _cmd_fit(args: argparse.Namespace) -> int:
     from model.logs.identify import fit, fit_power
-    from model.flight.params import dump_params, get_preset
+    from model.flight.params import dump_params
+    from model.flight.presets import get_preset
 
     options = _segment_options(args)
     # start from the calibrated preset unless told otherwise: the seed's climb set runs away to

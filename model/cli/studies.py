@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from model.cli.main import add_scenario_options, params_with_wind, scenario_from_args
+from model.cli.options import add_scenario_options, params_with_wind, scenario_from_args
 from model.flight.params import params_from_dict
 
 __all__ = ["register", "load_fit_json", "format_surface", "format_thrust", "format_sensitivity", "format_monte_carlo",

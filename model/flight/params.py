@@ -1,7 +1,7 @@
 """Parameters of the Robird flight model: airframe, aerodynamic coefficient sets, wind and limits.
 
 Every parameter is a frozen dataclass whose defaults are defined here once. Variants are made with
-:func:`dataclasses.replace`; the report's coefficient sets are named presets in :data:`PRESETS`.
+:func:`dataclasses.replace`; the named presets (the report's coefficient sets and others) are in :mod:`model.flight.presets`.
 
 The JSON form (``robird params --dump``) is::
 
@@ -30,8 +30,8 @@ __all__ = [
     "Wind",
     "Limits",
     "Params",
-    "PRESETS",
-    "get_preset",
+    "SEED_2018_GLIDE",
+    "SEED_2018_CLIMB",
     "params_from_dict",
     "finite_float",
     "params_to_dict",
@@ -171,39 +171,6 @@ class Params:
 # The report's selected coefficient sets (section 3.2.1 and 3.2.2), exactly as printed.
 SEED_2018_GLIDE = AeroCoefficients(Cd1=0.0424, Cd2=-0.2395, CL1=-0.0794, CL2=0.3813, CdL=28.4118, F_N=0.0)
 SEED_2018_CLIMB = AeroCoefficients(Cd1=-0.0082, Cd2=-0.0830, CL1=0.6730, CL2=0.3987, CdL=25.8872, F_N=8.9438)
-
-PRESETS: dict[str, Params] = {
-    "seed-2018": Params(glide=SEED_2018_GLIDE, climb=SEED_2018_CLIMB),
-}
-
-
-def register_preset(name: str, params: Params) -> None:
-    """Add a named preset (used by modules that derive presets, e.g. the calibrated climb set)."""
-    PRESETS[name] = params
-
-
-def get_preset(name: str) -> Params:
-    """The preset called ``name``; a ValueError lists the known names otherwise."""
-    _load_derived_presets()
-    try:
-        return PRESETS[name]
-    except KeyError:
-        raise ValueError(f"preset: unknown name {name!r}; known presets: {', '.join(sorted(PRESETS))}") from None
-
-
-def preset_names() -> list[str]:
-    """Names of every known preset, the seed's first."""
-    _load_derived_presets()
-    return list(PRESETS)
-
-
-def _load_derived_presets() -> None:
-    # Derived presets live next to the data they are derived from; importing registers them.
-    try:
-        import model.logs.calibration  # noqa: F401
-    except ImportError:  # pragma: no cover - the module is optional while it is being written
-        pass
-
 
 # --------------------------------------------------------------------------------------------------
 # JSON round trip with validation

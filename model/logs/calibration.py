@@ -23,22 +23,20 @@ the residual standard deviation of a straight line through the five full-throttl
 SET 5 differ by 1.7 m/s at pitches 0.009 rad apart, which no smooth model can fit).
 
 The numbers live in ``model/data/calibrated.csv``, written by ``python -m model.logs.calibration --write``;
-importing this module only reads them (and registers the preset), it never fits.
+the preset itself is read by :mod:`model.flight.presets`; this module fits and writes.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import dataclasses
-import io
 import math
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Sequence
 
-from model.flight.params import AeroCoefficients, Params, get_preset, register_preset
+from model.flight.params import AeroCoefficients, Params
+from model.flight.presets import CALIBRATED_FILE, calibrated_data_path, get_preset, load_calibrated
 
 __all__ = [
     "DATA_FILE",
@@ -49,42 +47,13 @@ __all__ = [
     "table_scatter_m_s",
     "calibrate",
     "write",
-    "load_stored",
-    "stored_meta",
     "main",
 ]
 
-DATA_FILE = "calibrated.csv"
+DATA_FILE = CALIBRATED_FILE
 FITTED = ("Cd1", "F_N")
 F_PRIOR_SIGMA = 0.5  # prior standard deviation of F_N, as a fraction of the seed's value
 _SECTIONS = ("glide", "climb")
-
-
-def _data_path() -> Path:
-    return Path(str(resources.files("model").joinpath("data").joinpath(DATA_FILE)))
-
-
-def _read_rows(path: Path | None = None) -> list[dict[str, str]]:
-    p = _data_path() if path is None else Path(path)
-    text = p.read_text(encoding="utf-8")
-    body = "\n".join(line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#"))
-    return list(csv.DictReader(io.StringIO(body)))
-
-
-def load_stored(path: str | Path | None = None) -> Params:
-    """The calibrated preset from ``model/data/calibrated.csv`` (or ``path``)."""
-    rows = _read_rows(None if path is None else Path(path))
-    sets: dict[str, dict[str, float]] = {s: {} for s in _SECTIONS}
-    for r in rows:
-        if r["section"] in sets:
-            sets[r["section"]][r["key"]] = float(r["value"])
-    base = get_preset("seed-2018")
-    return dataclasses.replace(base, glide=AeroCoefficients(**sets["glide"]), climb=AeroCoefficients(**sets["climb"]))
-
-
-def stored_meta(path: str | Path | None = None) -> dict[str, float]:
-    """The check numbers stored with the preset (RMS misfit, scatter, prior)."""
-    return {r["key"]: float(r["value"]) for r in _read_rows(None if path is None else Path(path)) if r["section"] == "meta"}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -219,9 +188,9 @@ def calibrate(table=None, base: Params | None = None) -> Calibration:
 def write(path: str | Path | None = None) -> Path:
     """Recompute the calibration and write it to ``model/data/calibrated.csv`` (or ``path``)."""
     cal = calibrate()
-    p = _data_path() if path is None else Path(path)
+    p = calibrated_data_path() if path is None else Path(path)
     lines = [
-        "# The 'calibrated' preset (model/calibration.py): the seed's glide set and a climb set fitted to",
+        "# The 'calibrated' preset (model/logs/calibration.py): the seed's glide set and a climb set fitted to",
         "# Table 4.1. Written by `python -m model.logs.calibration --write`; do not edit by hand.",
         "section,key,value",
     ]
@@ -246,7 +215,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.write:
         write()
         return 0
-    fresh, stored = calibrate().params, load_stored()
+    fresh, stored = calibrate().params, load_calibrated()
     for section in _SECTIONS:
         for f in dataclasses.fields(AeroCoefficients):
             a, b = getattr(fresh.aero(section), f.name), getattr(stored.aero(section), f.name)
@@ -254,11 +223,6 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return 1
     return 0
 
-
-try:
-    register_preset("calibrated", load_stored())
-except FileNotFoundError:  # pragma: no cover - before the first `--write`
-    pass
 
 if __name__ == "__main__":  # pragma: no cover
     raise SystemExit(main())

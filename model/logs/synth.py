@@ -43,7 +43,8 @@ import pandas as pd
 from model.flight.dynamics import ground_velocity, initial_state, mode_constants, reproject
 from model.flight.integrate import FastIntegrator, RunStatus
 from model.logs.loader import SCHEMA_MARKDOWN
-from model.flight.params import Params, Wind, get_preset, params_to_dict, validate_params
+from model.flight.params import Params, Wind, params_to_dict, validate_params
+from model.flight.presets import get_preset
 from model.flight.power import PowerModel, make_power_model
 
 __all__ = [

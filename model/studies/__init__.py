@@ -1,0 +1,1 @@
+"""The seed's studies of chapter 4.1 and their report figures."""

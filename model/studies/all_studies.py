@@ -16,7 +16,7 @@ therefore plans once per flight model (per coefficient variant, per Monte Carlo 
 multiplies that plan's switch-time grid by each power curve (:func:`_grid_optima`). Only the
 *continuous* optimum (the planner's refinement) differs per power model, because where the zoom
 goes depends on P; with ``refine=True`` each further power model costs one more refinement of the
-same plan (:func:`model.plan.planner.refine_plan`), not another grid.
+same plan (:func:`model.planning.planner.refine_plan`), not another grid.
 
 Every study takes an optional ``progress(done, total)`` callback; the CLI prints it.
 """
@@ -36,7 +36,7 @@ import pandas as pd
 from scipy.interpolate import PchipInterpolator
 
 from model.flight.params import COEFFICIENT_NAMES, Params, finite_float, validate_params
-from model.plan.planner import Candidate, PlanResult, Scenario, plan, refine_plan, validate_scenario
+from model.planning.planner import Candidate, PlanResult, Scenario, plan, refine_plan, validate_scenario
 from model.flight.power import POWER_KINDS, PowerModel, make_power_model
 
 __all__ = [

@@ -1,0 +1,132 @@
+"""The planning question: start and goal, initial airspeed, power model, the climb grid, tolerances.
+
+:func:`validate_scenario` is the one check of a scenario, done at the planner's public entry points.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from model.flight.params import Params, finite_float
+from model.flight.power import POWER_KINDS, PowerModel, make_power_model
+
+__all__ = ["Grid", "Scenario", "validate_scenario"]
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The (pitch, throttle) grid of climb candidates.
+
+    Attributes
+    ----------
+    n_pitch : int
+        Number of pitches, >= 1.
+    pitch_range_rad : (float, float)
+        Lowest and highest climb pitch [rad]; also the range of the maximum climb slope.
+    n_thrust : int
+        Number of throttles, >= 1.
+    thrust_range : (float, float)
+        Lowest and highest throttle in [0, 1] [-]; the highest sets the maximum climb slope.
+    """
+
+    n_pitch: int = 21
+    pitch_range_rad: tuple[float, float] = (-0.4, 0.4)
+    n_thrust: int = 17
+    thrust_range: tuple[float, float] = (0.2, 1.0)
+
+    def pitches(self) -> np.ndarray:
+        return np.linspace(*self.pitch_range_rad, self.n_pitch)
+
+    def thrusts(self) -> np.ndarray:
+        return np.linspace(*self.thrust_range, self.n_thrust)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One planning question.
+
+    Attributes
+    ----------
+    start_m, goal_m : (float, float)
+        Start A and goal B as (x, altitude) [m].
+    airspeed_m_s : float
+        Initial airspeed, horizontal and along the direction of travel [m/s].
+    power : str
+        Power model: 'linear', 'quadratic' or 'cubic' (see :mod:`model.flight.power`).
+    cubic_a2_W : float
+        The cubic power model's free t^2 coefficient [W].
+    grid : Grid
+        Climb candidates.
+    tol_m : float
+        Arrival tolerance above the goal [m].
+    max_time_s : float
+        Time limit of each flight phase [s].
+    glide_pitch_range_rad : (float, float)
+        Pitches searched for the best and the steepest glide [rad].
+    """
+
+    start_m: tuple[float, float] = (0.0, 20.0)
+    goal_m: tuple[float, float] = (300.0, 50.0)
+    airspeed_m_s: float = 12.0
+    power: str = "linear"
+    cubic_a2_W: float = 0.0
+    grid: Grid = field(default_factory=Grid)
+    tol_m: float = 0.1
+    max_time_s: float = 300.0
+    glide_pitch_range_rad: tuple[float, float] = (-0.4, 0.4)
+
+    def power_model(self) -> PowerModel:
+        return _power_model(self.power, self.cubic_a2_W)
+
+
+@lru_cache(maxsize=64)
+def _power_model(kind: str, cubic_a2_W: float) -> PowerModel:
+    return make_power_model(kind, cubic_a2_W=cubic_a2_W)
+
+
+def validate_scenario(s: Scenario, params: Params | None = None) -> Scenario:
+    """Check a scenario once at the entry point; ValueError names the argument."""
+    if not isinstance(s, Scenario):
+        raise ValueError(f"scenario: expected a Scenario, got {type(s).__name__}")
+    for name in ("start_m", "goal_m"):
+        pt = getattr(s, name)
+        if len(pt) != 2:
+            raise ValueError(f"{name}: expected (x, altitude), got {pt!r}")
+        for v in pt:
+            finite_float(name, v)
+    if finite_float("airspeed_m_s", s.airspeed_m_s) <= 0:
+        raise ValueError(f"airspeed_m_s: must be > 0, got {s.airspeed_m_s!r}")
+    if s.power not in POWER_KINDS:
+        raise ValueError(f"power: expected one of {', '.join(POWER_KINDS)}, got {s.power!r}")
+    finite_float("cubic_a2_W", s.cubic_a2_W)
+    if finite_float("tol_m", s.tol_m) <= 0:
+        raise ValueError(f"tol_m: must be > 0, got {s.tol_m!r}")
+    if finite_float("max_time_s", s.max_time_s) <= 0:
+        raise ValueError(f"max_time_s: must be > 0, got {s.max_time_s!r}")
+    g = s.grid
+    for name in ("n_pitch", "n_thrust"):
+        n = getattr(g, name)
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"grid.{name}: must be an integer >= 1, got {n!r}")
+        if n > 400:
+            raise ValueError(f"grid.{name}: at most 400, got {n!r}")
+    plo, phi = (finite_float("grid.pitch_range_rad", v) for v in g.pitch_range_rad)
+    tlo, thi = (finite_float("grid.thrust_range", v) for v in g.thrust_range)
+    if plo > phi:
+        raise ValueError(f"grid.pitch_range_rad: low {plo} is above high {phi}")
+    if not (-math.pi / 2 < plo and phi < math.pi / 2):
+        raise ValueError(f"grid.pitch_range_rad: must lie within (-pi/2, pi/2), got ({plo}, {phi})")
+    if tlo > thi:
+        raise ValueError(f"grid.thrust_range: low {tlo} is above high {thi}")
+    if not (0.0 <= tlo and thi <= 1.0):
+        raise ValueError(f"grid.thrust_range: throttle must lie within [0, 1], got ({tlo}, {thi})")
+    if (g.n_pitch > 1 and plo == phi) or (g.n_thrust > 1 and tlo == thi):
+        raise ValueError("grid: a range with several points must have low < high")
+    glo, ghi = (finite_float("glide_pitch_range_rad", v) for v in s.glide_pitch_range_rad)
+    if not (-math.pi / 2 < glo < ghi < math.pi / 2):
+        raise ValueError(f"glide_pitch_range_rad: need -pi/2 < low < high < pi/2, got ({glo}, {ghi})")
+    return s
