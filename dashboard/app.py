@@ -19,7 +19,7 @@ from typing import Any, Sequence
 
 
 from model.flight.params import Params, load_params
-from model.flight.presets import get_preset, preset_names
+from model.flight.presets import DEFAULT_PRESET, get_preset, preset_names
 
 from dashboard import figures as F
 from dashboard.panels import (
@@ -525,7 +525,7 @@ class DashboardApp:
         kernels.warm_up()  # compiled kernels (cached on disk) before the first tab plans
         scene.warm_up()
         self.coef_sets: dict[str, Params] = {name: get_preset(name) for name in preset_names()}
-        self.start_set = "seed-2018"
+        self.start_set = DEFAULT_PRESET
         if params is not None:
             self.start_set = params_name or "from --params"
             self.coef_sets = {self.start_set: params, **self.coef_sets}

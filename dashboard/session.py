@@ -34,7 +34,7 @@ from typing import Any, Callable, Protocol
 import numpy as np
 
 from model.flight.params import Params, Wind
-from model.flight.presets import get_preset, preset_names
+from model.flight.presets import DEFAULT_PRESET, get_preset, preset_names
 from model.planning.planner import Grid, PlanResult, Scenario, plan, refine_plan
 
 from dashboard.figures import LogOverlay
@@ -58,8 +58,8 @@ class Inputs:
     n_pitch: int = DEFAULT_GRID.n_pitch
     n_thrust: int = DEFAULT_GRID.n_thrust
     tol_m: float = Scenario().tol_m
-    coef_set: str = "seed-2018"
-    params: Params = field(default_factory=Params)
+    coef_set: str = DEFAULT_PRESET
+    params: Params = field(default_factory=lambda: get_preset(DEFAULT_PRESET))
     #: (pitch [rad], throttle) of the inspected candidate; None inspects nothing beyond the best
     selected: tuple[float, float] | None = None
     #: power model of the energy-surface plot; None follows ``power``

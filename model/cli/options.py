@@ -6,7 +6,7 @@ import argparse
 import math
 
 from model.flight.params import Params, load_params, validate_params
-from model.flight.presets import get_preset
+from model.flight.presets import DEFAULT_PRESET, get_preset
 from model.flight.power import POWER_KINDS
 
 __all__ = ["CliError", "add_params_options", "params_from_args", "add_scenario_options", "scenario_from_args",
@@ -27,7 +27,7 @@ def add_params_options(p: argparse.ArgumentParser) -> None:
 def params_from_args(args: argparse.Namespace) -> Params:
     if getattr(args, "params", None):
         return load_params(args.params)
-    return get_preset(getattr(args, "preset", None) or "seed-2018")
+    return get_preset(getattr(args, "preset", None) or DEFAULT_PRESET)
 
 
 def add_scenario_options(p: argparse.ArgumentParser) -> None:

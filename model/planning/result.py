@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from model.flight.checks import Finding
 from model.flight.integrate import Trajectory
 from model.flight.params import Params
 from model.flight.steady import SlopeOptimum
@@ -116,6 +117,7 @@ class PlanResult:
     mirrored : the goal was behind A, so the plan was mirrored
     refined : the continuous optimum (None when not asked or not applicable)
     warnings : plain-word warnings (unreachable goal, over top speed, everything stalls, ...)
+    findings : physical checks of the parameter set and of this plan (:class:`model.flight.checks.Finding`)
     integrator : name of the integrator used
     elapsed_s : wall time of the plan [s]
     """
@@ -132,6 +134,7 @@ class PlanResult:
     mirrored: bool
     refined: Refinement | None = None
     warnings: list[str] = field(default_factory=list)
+    findings: list[Finding] = field(default_factory=list)
     integrator: str = "fast"
     elapsed_s: float = 0.0
 
@@ -191,6 +194,7 @@ class PlanResult:
             "power": self.scenario.power_model().describe(),
             "integrator": self.integrator,
             "warnings": list(self.warnings),
+            "findings": [f.to_dict() for f in self.findings],
             "candidates": [
                 {k: v for k, v in c.summary().items() if k in ("pitch_rad", "thrust", "status", "t_switch_s", "energy_J", "over_top_speed")}
                 for c in self.candidates
