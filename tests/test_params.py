@@ -3,6 +3,7 @@
 import dataclasses
 import json
 import math
+import re
 
 import pytest
 
@@ -97,3 +98,32 @@ def test_scaled_coefficient():
     assert p.climb.scaled("CL1", 1.3).CL1 == pytest.approx(0.6730 * 1.3)
     with pytest.raises(ValueError, match="coefficient"):
         p.climb.scaled("CL9", 1.3)
+
+
+def test_envelope_round_trips_and_is_optional():
+    from model.flight.params import Envelope, ModeEnvelope
+
+    base = get_preset("seed-2018")
+    assert "envelope" not in params_to_dict(base)
+    env = Envelope(glide=ModeEnvelope(alpha_rad=(0.05, 0.2), airspeed_m_s=(9.0, 13.0), pitch_rad=(-0.2, 0.0),
+                                      throttle=(0.0, 0.0)))
+    p = dataclasses.replace(base, envelope=env)
+    d = json.loads(dump_params(p))
+    assert d["envelope"]["climb"] is None
+    assert params_from_dict(d) == p
+
+
+@pytest.mark.parametrize("bad, message", [
+    ({"glide": {"alpha_rad": [0.2, 0.1], "airspeed_m_s": [1, 2], "pitch_rad": [0, 0], "throttle": [0, 0]}},
+     "envelope.glide.alpha_rad: low 0.2 is above high 0.1"),
+    ({"glide": {"alpha_rad": [0.1], "airspeed_m_s": [1, 2], "pitch_rad": [0, 0], "throttle": [0, 0]}},
+     "envelope.glide.alpha_rad: expected [low, high]"),
+    ({"glide": {"alpha_rad": [0, 1]}}, "envelope.glide: expected the keys"),
+    ({"cruise": None}, "envelope: unknown key(s) cruise"),
+    ([1, 2], "envelope: must be an object"),
+])
+def test_bad_envelopes_are_named(bad, message):
+    d = params_to_dict(get_preset("seed-2018"))
+    d["envelope"] = bad
+    with pytest.raises(ValueError, match=re.escape(message)):
+        params_from_dict(d, source="f.json")

@@ -9,10 +9,14 @@ The JSON form (``robird params --dump``) is::
      "glide":    {"Cd1", "Cd2", "CL1", "CL2", "CdL", "F_N"},
      "climb":    {"Cd1", "Cd2", "CL1", "CL2", "CdL", "F_N"},
      "wind":     {"x_m_s", "h_m_s"},
-     "limits":   {"top_speed_m_s", "stall_alpha_rad"}}        # optional section
+     "limits":   {"top_speed_m_s", "stall_alpha_rad"},        # optional section
+     "envelope": {"glide": {"alpha_rad": [lo, hi], "airspeed_m_s": [lo, hi],
+                            "pitch_rad": [lo, hi], "throttle": [lo, hi]} | null,
+                  "climb": {...} | null}}                      # optional: fitted sets carry it
 
 The first four sections are required and must be complete; ``limits`` may be left out (the defaults
-below apply) but, when given, must be complete too. Unknown keys are errors.
+below apply) but, when given, must be complete too; ``envelope`` is written by ``robird fit --out`` and
+says where the coefficients were fitted. Unknown keys are errors.
 """
 
 from __future__ import annotations
@@ -30,6 +34,8 @@ __all__ = [
     "Wind",
     "Limits",
     "Params",
+    "Envelope",
+    "ModeEnvelope",
     "SEED_2018_GLIDE",
     "SEED_2018_CLIMB",
     "params_from_dict",
@@ -145,14 +151,58 @@ class Limits:
 
 
 @dataclass(frozen=True)
+class ModeEnvelope:
+    """The ranges one mode's coefficients were fitted on: outside them the set is extrapolating.
+
+    Each attribute is a closed range ``(low, high)``.
+
+    Attributes
+    ----------
+    alpha_rad : (float, float)
+        Angles of attack flown in the fitted data [rad].
+    airspeed_m_s : (float, float)
+        Airspeeds flown [m/s].
+    pitch_rad : (float, float)
+        Held pitches [rad].
+    throttle : (float, float)
+        Throttles [-] (0 for gliding).
+    """
+
+    alpha_rad: tuple[float, float]
+    airspeed_m_s: tuple[float, float]
+    pitch_rad: tuple[float, float]
+    throttle: tuple[float, float]
+
+
+ENVELOPE_RANGES: tuple[str, ...] = ("alpha_rad", "airspeed_m_s", "pitch_rad", "throttle")
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """The validity envelope of a fitted parameter set, per mode (None: that mode was not fitted)."""
+
+    glide: ModeEnvelope | None = None
+    climb: ModeEnvelope | None = None
+
+    def of(self, mode: str) -> ModeEnvelope | None:
+        """The envelope of ``mode`` ('glide' or 'climb')."""
+        if mode not in ("glide", "climb"):
+            raise ValueError(f"mode: expected 'glide' or 'climb', got {mode!r}")
+        return getattr(self, mode)
+
+
+@dataclass(frozen=True)
 class Params:
-    """Everything the flight model needs: airframe, glide and climb coefficient sets, wind, limits."""
+    """Everything the flight model needs: airframe, glide and climb coefficient sets, wind, limits, and
+    the validity envelope of fitted sets."""
 
     airframe: Airframe = field(default_factory=Airframe)
     glide: AeroCoefficients = field(default_factory=lambda: SEED_2018_GLIDE)
     climb: AeroCoefficients = field(default_factory=lambda: SEED_2018_CLIMB)
     wind: Wind = field(default_factory=Wind)
     limits: Limits = field(default_factory=Limits)
+    #: Where the coefficients were fitted (None for sets not fitted to data, such as the seed's).
+    envelope: Envelope | None = None
 
     def aero(self, mode: str) -> AeroCoefficients:
         """The coefficient set of ``mode`` ('glide' or 'climb')."""
@@ -183,6 +233,7 @@ _SECTIONS: dict[str, type] = {
     "limits": Limits,
 }
 _OPTIONAL_SECTIONS = {"limits"}
+_ENVELOPE = "envelope"
 
 
 def finite_float(name: str, value: Any) -> float:
@@ -233,6 +284,10 @@ def validate_params(params: Params) -> Params:
         for f in dataclasses.fields(cls):
             _check_value(f"{section}.{f.name}", getattr(obj, f.name))
         _check_physical(section, obj)
+    if params.envelope is not None:
+        if not isinstance(params.envelope, Envelope):
+            raise ValueError(f"params.envelope: expected Envelope or None, got {type(params.envelope).__name__}")
+        _envelope_from_dict(_envelope_to_dict(params.envelope), "params")
     return params
 
 
@@ -247,9 +302,10 @@ def params_from_dict(data: Mapping[str, Any], source: str = "params") -> Params:
     """
     if not isinstance(data, Mapping):
         raise ValueError(f"{source}: expected a JSON object at the top level, got {type(data).__name__}")
-    unknown = sorted(set(data) - set(_SECTIONS))
+    unknown = sorted(set(data) - set(_SECTIONS) - {_ENVELOPE})
     if unknown:
-        raise ValueError(f"{source}: unknown section(s) {', '.join(unknown)}; expected {', '.join(_SECTIONS)}")
+        raise ValueError(f"{source}: unknown section(s) {', '.join(unknown)}; expected {', '.join(_SECTIONS)}"
+                         f" (and optionally {_ENVELOPE})")
     missing = [s for s in _SECTIONS if s not in data and s not in _OPTIONAL_SECTIONS]
     if missing:
         raise ValueError(f"{source}: missing section(s) {', '.join(missing)}")
@@ -273,12 +329,56 @@ def params_from_dict(data: Mapping[str, Any], source: str = "params") -> Params:
         except ValueError as exc:
             raise ValueError(f"{source}: {exc}") from None
         built[section] = obj
+    if data.get(_ENVELOPE) is not None:
+        built[_ENVELOPE] = _envelope_from_dict(data[_ENVELOPE], source)
     return Params(**built)
 
 
-def params_to_dict(params: Params) -> dict[str, dict[str, float]]:
-    """The JSON structure of ``params`` (every section, ``limits`` included)."""
-    return {section: dataclasses.asdict(getattr(params, section)) for section in _SECTIONS}
+def _range_of(where: str, value: Any) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise ValueError(f"{where}: expected [low, high], got {value!r}")
+    lo, hi = (_check_value(where, v) for v in value)
+    if lo > hi:
+        raise ValueError(f"{where}: low {lo!r} is above high {hi!r}")
+    return lo, hi
+
+
+def _envelope_from_dict(body: Any, source: str) -> Envelope:
+    where = f"{source}: {_ENVELOPE}"
+    if not isinstance(body, Mapping):
+        raise ValueError(f"{where}: must be an object, got {type(body).__name__}")
+    unknown = sorted(set(body) - {"glide", "climb"})
+    if unknown:
+        raise ValueError(f"{where}: unknown key(s) {', '.join(map(str, unknown))}; expected glide, climb")
+    modes: dict[str, ModeEnvelope | None] = {}
+    for mode in ("glide", "climb"):
+        m = body.get(mode)
+        if m is None:
+            modes[mode] = None
+            continue
+        if not isinstance(m, Mapping):
+            raise ValueError(f"{where}.{mode}: must be an object or null, got {type(m).__name__}")
+        extra = sorted(set(m) - set(ENVELOPE_RANGES))
+        missing = [k for k in ENVELOPE_RANGES if k not in m]
+        if extra or missing:
+            raise ValueError(f"{where}.{mode}: expected the keys {', '.join(ENVELOPE_RANGES)}"
+                             + (f"; unknown {', '.join(map(str, extra))}" if extra else "")
+                             + (f"; missing {', '.join(missing)}" if missing else ""))
+        modes[mode] = ModeEnvelope(**{k: _range_of(f"{where}.{mode}.{k}", m[k]) for k in ENVELOPE_RANGES})
+    return Envelope(**modes)
+
+
+def _envelope_to_dict(env: Envelope) -> dict:
+    return {mode: None if getattr(env, mode) is None else {k: list(getattr(getattr(env, mode), k)) for k in ENVELOPE_RANGES}
+            for mode in ("glide", "climb")}
+
+
+def params_to_dict(params: Params) -> dict[str, Any]:
+    """The JSON structure of ``params`` (every section, ``limits`` included; ``envelope`` when set)."""
+    out: dict[str, Any] = {section: dataclasses.asdict(getattr(params, section)) for section in _SECTIONS}
+    if params.envelope is not None:
+        out[_ENVELOPE] = _envelope_to_dict(params.envelope)
+    return out
 
 
 def load_params(path: str | Path) -> Params:
