@@ -18,14 +18,9 @@ so importing the package alone loads nothing heavy (no pandas, no scipy).
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-if TYPE_CHECKING:
-    from model.logs.flight_log import FlightLog, LogError, Segment, SegmentOptions, SkippedSegment
-    from model.logs.load import DEFAULT_MAX_BYTES, READERS, load_log
-    from model.logs.schema import ALIASES, CANONICAL_HEADER, FIELDS, SCHEMA_MARKDOWN, UNITS, parse_mapping, parse_units
-
-# public name -> module that defines it
+#: Public name -> the module of this package that defines it.
 _HOMES = {
     "load_log": "load",
     "READERS": "load",
