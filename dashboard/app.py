@@ -443,7 +443,7 @@ class ClientApp:
             self.notify("Busy", f"{s.job_name} is still running.", color="yellow")
 
     def run_study(self) -> None:
-        from model.studies import all_studies as studies
+        from model.studies import sensitivity as studies
 
         s, p = self.session, self.panels
         inputs = s.inputs

@@ -367,7 +367,7 @@ def stack_subplots(fig: go.Figure, gap: float = 0.09) -> go.Figure:
 
 
 def make_thrust_study_figure(study) -> go.Figure:
-    """The thrust study (figures 4.8-4.10) of :func:`model.studies.all_studies.thrust_study`: ``model.studies.report``'s figure, stacked."""
+    """The thrust study (figures 4.8-4.10) of :func:`model.studies.thrust.thrust_study`: ``model.studies.report``'s figure, stacked."""
     from model.studies import report
 
     fig = stack_subplots(report.make_thrust_figure(study))
@@ -376,7 +376,7 @@ def make_thrust_study_figure(study) -> go.Figure:
 
 
 def make_tornado_study_figure(study) -> go.Figure:
-    """The tornado of :func:`model.studies.all_studies.sensitivity_study`: ``model.studies.report``'s figure, stacked per power model."""
+    """The tornado of :func:`model.studies.sensitivity.sensitivity_study`: ``model.studies.report``'s figure, stacked per power model."""
     from model.studies import report
 
     fig = stack_subplots(report.make_tornado_figure(study), gap=0.12)
@@ -385,7 +385,7 @@ def make_tornado_study_figure(study) -> go.Figure:
 
 
 def make_sensitivity_table_figure(study) -> go.Figure:
-    """Table 4.3 of :func:`model.studies.all_studies.sensitivity_study` (``model.studies.report``'s table)."""
+    """Table 4.3 of :func:`model.studies.sensitivity.sensitivity_study` (``model.studies.report``'s table)."""
     from model.studies import report
 
     fig = report.make_sensitivity_table_figure(study)

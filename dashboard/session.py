@@ -89,7 +89,7 @@ class Frame:
     overlay: LogOverlay | None = None
     overlay_error: str | None = None
     baseline: PlanResult | None = None  # the plan with the unchanged coefficient set (live sensitivity)
-    thrust: Any = None  # model.studies.all_studies.ThrustStudy of the current flight model (figures 4.8-4.10)
+    thrust: Any = None  # model.studies.thrust.ThrustStudy of the current flight model (figures 4.8-4.10)
     plan_ms: float = math.nan
     t_input: float = math.nan  # perf_counter() when the newest input arrived
     stale: Callable[[], bool] = lambda: False  # a newer input is waiting: the view may stop drawing details
@@ -373,7 +373,7 @@ class Session:
         """The thrust study of the current flight model (one plan without trajectories, grid optimum)."""
         if frame.result is None or frame.result.kind != "climb-glide" or frame.error:
             return
-        from model.studies.all_studies import thrust_study
+        from model.studies.thrust import thrust_study
 
         key = (inputs.scenario(), inputs.params)
         if self._thrust_cache is None or self._thrust_cache[0] != key:

@@ -101,7 +101,7 @@ def test_figures_of_nothing_are_empty_but_valid():
 
 
 def test_study_figures_come_from_model_report(small):
-    from model.studies import all_studies as studies
+    import model.studies as studies
 
     thrust = studies.thrust_study(small.scenario, small.params, refine=False)
     fig = _valid(F.make_thrust_study_figure(thrust))

@@ -12,19 +12,18 @@ from hypothesis import strategies as st
 from model.flight.params import Params
 from model.plan.planner import Grid, Scenario, plan
 from model.flight.power import POWER_KINDS, make_power_model
-from model.studies.all_studies import (
+from model.studies.mission import mission_summary
+from model.studies.monte_carlo_study import monte_carlo, monte_carlo_from_fit
+from model.studies.sensitivity import (
     SEED_COEFFICIENTS,
     SensitivityRow,
     all_coefficients,
-    energy_surface,
-    mission_summary,
-    monte_carlo,
-    monte_carlo_from_fit,
     parse_coefficient,
     sensitivity_study,
-    thrust_study,
     tornado,
 )
+from model.studies.surface import energy_surface
+from model.studies.thrust import thrust_study
 
 SMALL = Grid(n_pitch=7, n_thrust=5)
 SCEN = Scenario(grid=SMALL)

@@ -112,7 +112,7 @@ def format_surface(r) -> str:
 
 
 def _cmd_surface(args) -> int:
-    from model.studies.all_studies import energy_surface
+    from model.studies.surface import energy_surface
 
     scenario, params = scenario_from_args(args), params_with_wind(args)
     r = energy_surface(scenario, params, refine=args.refine, integrator=_integrator(args),
@@ -143,7 +143,7 @@ def format_thrust(r) -> str:
 
 
 def _cmd_thrust(args) -> int:
-    from model.studies.all_studies import thrust_study
+    from model.studies.thrust import thrust_study
 
     scenario, params = scenario_from_args(args), params_with_wind(args)
     r = thrust_study(scenario, params, refine=not args.no_refine, integrator=_integrator(args),
@@ -162,7 +162,7 @@ def load_fit_json(path: str | Path) -> dict:
     ``correlation``) or the same with ``covariance`` instead of ``stderr`` and ``correlation`` (the
     attributes of ``model.logs.identify.FitResult``); optionally ``"params"`` in the ``robird params
     --dump`` form, which then replaces the command's parameters. Returns keyword arguments for
-    :func:`model.studies.all_studies.monte_carlo` (``mode, names, mean, covariance`` and ``params`` when given).
+    :func:`model.studies.monte_carlo_study.monte_carlo` (``mode, names, mean, covariance`` and ``params`` when given).
     """
     import numpy as np
 
@@ -242,11 +242,11 @@ def format_monte_carlo(mc) -> str:
 
 
 def _cmd_sensitivity(args) -> int:
-    from model.studies.all_studies import (
+    from model.studies.monte_carlo_study import monte_carlo
+    from model.studies.sensitivity import (
         DEFAULT_CHANGES_PCT,
         SEED_COEFFICIENTS,
         all_coefficients,
-        monte_carlo,
         parse_coefficient,
         sensitivity_study,
     )
@@ -305,7 +305,7 @@ def format_mission(m) -> str:
 
 
 def _cmd_mission(args) -> int:
-    from model.studies.all_studies import mission_summary
+    from model.studies.mission import mission_summary
 
     scenario, params = scenario_from_args(args), params_with_wind(args)
     m = mission_summary(scenario, params, battery_Wh=args.battery_wh, usable_fraction=args.usable,
@@ -320,7 +320,8 @@ def _cmd_mission(args) -> int:
 
 def register(sub) -> None:
     """Add ``robird study`` with its sub-commands to the argparse sub-parsers ``sub``."""
-    from model.studies.all_studies import DEFAULT_BATTERY_WH, DEFAULT_WORKERS
+    from model.studies.common import DEFAULT_WORKERS
+    from model.studies.mission import DEFAULT_BATTERY_WH
 
     p = sub.add_parser("study", help="the seed's studies: energy surface, thrust study, sensitivity, mission",
                        description="The seed report's studies (chapter 4.1) on the fast planner. Every study "

@@ -1,9 +1,10 @@
 """Plotly figures of the studies and self-contained HTML pages: the report rendering used by the CLI's
 ``--html`` and reused by the dashboard, so both show the same pictures.
 
-Every ``make_*_figure`` is a pure function of a study result (:mod:`model.studies.all_studies`) returning a
-``plotly.graph_objects.Figure``; :func:`write_html` puts figures in one page that embeds plotly.js, so
-the file opens offline and can be mailed. Pitch stays in radians, as in the seed's figures.
+Every ``make_*_figure`` is a pure function of a study result (:mod:`model.studies.surface`, ``thrust``,
+``sensitivity``, ``monte_carlo_study``, ``mission``) returning a ``plotly.graph_objects.Figure``;
+:func:`write_html` puts figures in one page that embeds plotly.js, so the file opens offline and can be
+mailed. Pitch stays in radians, as in the seed's figures.
 """
 
 from __future__ import annotations
@@ -18,13 +19,11 @@ import numpy as np
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
-from model.studies.all_studies import (
-    EnergySurface,
-    MissionSummary,
-    MonteCarloStudy,
-    SensitivityStudy,
-    ThrustStudy,
-)
+from model.studies.mission import MissionSummary
+from model.studies.monte_carlo_study import MonteCarloStudy
+from model.studies.sensitivity import SensitivityStudy
+from model.studies.surface import EnergySurface
+from model.studies.thrust import ThrustStudy
 
 __all__ = [
     "POWER_COLOURS",
