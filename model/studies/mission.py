@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import pandas as pd
 
+from model.flight.integrate import Trajectory
 from model.flight.params import Params
 from model.flight.power import POWER_KINDS
 from model.plan.planner import PlanResult, Scenario, plan
@@ -131,6 +132,18 @@ def _check_battery(battery_Wh: float, usable_fraction: float) -> tuple[float, fl
     return b, u
 
 
+def _mechanical_energy_gain_J(tr: Trajectory | None, mass_kg: float, g_m_s2: float) -> float | None:
+    """Potential plus kinetic (ground-speed) energy gained from the first to the last sample of ``tr`` [J].
+
+    None without a sampled flight (``tr`` None or empty).
+    """
+    if tr is None or not tr.t_s.size:
+        return None
+    v0 = tr.vx_m_s[0] ** 2 + tr.vh_m_s[0] ** 2
+    v1 = tr.vx_m_s[-1] ** 2 + tr.vh_m_s[-1] ** 2
+    return float(mass_kg * g_m_s2 * (tr.h_m[-1] - tr.h_m[0]) + 0.5 * mass_kg * (v1 - v0))
+
+
 def summarize_plan(result: PlanResult, battery_Wh: float = DEFAULT_BATTERY_WH, usable_fraction: float = 1.0) -> MissionRow | None:
     """The mission row of one plan (its refined optimum when it has one); None without a feasible plan."""
     battery_Wh, usable_fraction = _check_battery(battery_Wh, usable_fraction)
@@ -141,12 +154,7 @@ def summarize_plan(result: PlanResult, battery_Wh: float = DEFAULT_BATTERY_WH, u
     air = result.params.airframe
     (_, ha), (_, hb) = result.scenario.start_m, result.scenario.goal_m
     floor = air.mass_kg * air.g_m_s2 * max(0.0, hb - ha)
-    mech = None
-    tr = c.trajectory
-    if tr is not None and tr.t_s.size:
-        v0 = tr.vx_m_s[0] ** 2 + tr.vh_m_s[0] ** 2
-        v1 = tr.vx_m_s[-1] ** 2 + tr.vh_m_s[-1] ** 2
-        mech = float(air.mass_kg * air.g_m_s2 * (tr.h_m[-1] - tr.h_m[0]) + 0.5 * air.mass_kg * (v1 - v0))
+    mech = _mechanical_energy_gain_J(c.trajectory, air.mass_kg, air.g_m_s2)
     usable_J = battery_Wh * 3600.0 * usable_fraction
     e = float(c.energy_J)
     flights = usable_J / e if e > 0 else math.inf
@@ -158,6 +166,21 @@ def summarize_plan(result: PlanResult, battery_Wh: float = DEFAULT_BATTERY_WH, u
         mechanical_ratio=e / mech if mech is not None and mech > 0 else None, below_floor=bool(floor > 0 and e < floor),
         battery_fraction=e / usable_J, flights_per_charge=flights, endurance_min=flights * c.flight_time_s / 60.0,
         full_throttle_endurance_min=usable_J / p_full / 60.0 if p_full > 0 else math.inf)
+
+
+def _energy_warnings(rows: Sequence[MissionRow], mass_kg: float) -> list[str]:
+    """One line per row whose energy is below the height's floor or below the mechanical energy gained."""
+    warnings = []
+    for r in rows:
+        if r.below_floor:
+            warnings.append(f"{r.power}: the plan's {r.energy_J:.1f} J is below the {r.floor_J:.1f} J needed to lift "
+                            f"{mass_kg:g} kg by the height gained: the flight model or power curve "
+                            "supplies energy no real propulsion chain can (see the README).")
+        elif r.mechanical_ratio is not None and r.mechanical_ratio < 1:
+            warnings.append(f"{r.power}: the plan's {r.energy_J:.1f} J is below the {r.mechanical_J:.1f} J of potential "
+                            "and kinetic energy it gains: the climb's thrust does more work than the power curve "
+                            "charges for it (see the README).")
+    return warnings
 
 
 def mission_summary(
@@ -175,7 +198,7 @@ def mission_summary(
     Parameters
     ----------
     scenario, params, powers, integrator, progress
-        As :func:`energy_surface`; progress counts plans.
+        As :func:`model.studies.surface.energy_surface`; progress counts plans.
     battery_Wh : float
         Nominal battery energy [Wh] (default :data:`DEFAULT_BATTERY_WH`).
     usable_fraction : float
@@ -195,15 +218,6 @@ def mission_summary(
     plans = run_all([lambda k=k: plan(dataclasses.replace(scenario, power=k), params, integrator=integrator,
                                        refine=refine, trajectories=False) for k in powers], 1, progress)
     rows = [r for r in (summarize_plan(p, battery_Wh, usable_fraction) for p in plans) if r is not None]
-    warnings = list(plans[0].warnings)
-    for r in rows:
-        if r.below_floor:
-            warnings.append(f"{r.power}: the plan's {r.energy_J:.1f} J is below the {r.floor_J:.1f} J needed to lift "
-                            f"{params.airframe.mass_kg:g} kg by the height gained: the flight model or power curve "
-                            "supplies energy no real propulsion chain can (see the README).")
-        elif r.mechanical_ratio is not None and r.mechanical_ratio < 1:
-            warnings.append(f"{r.power}: the plan's {r.energy_J:.1f} J is below the {r.mechanical_J:.1f} J of potential "
-                            "and kinetic energy it gains: the climb's thrust does more work than the power curve "
-                            "charges for it (see the README).")
+    warnings = list(plans[0].warnings) + _energy_warnings(rows, params.airframe.mass_kg)
     return MissionSummary(scenario=scenario, battery_Wh=battery_Wh, usable_fraction=usable_fraction, rows=rows,
                           kind=plans[0].kind, warnings=warnings, elapsed_s=time.perf_counter() - t0)

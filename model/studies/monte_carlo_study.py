@@ -18,6 +18,7 @@ from model.studies.common import (
     DEFAULT_WORKERS,
     Optimum,
     Progress,
+    Solved,
     check_int,
     check_study_inputs,
     json_array,
@@ -138,6 +139,44 @@ def _check_distribution(mode: str, names: Sequence[str], mean, covariance) -> tu
     return names, mu, cov
 
 
+def _with_values(params: Params, mode: str, names: Sequence[str], values: np.ndarray) -> Params:
+    """``params`` with coefficients ``names`` of set ``mode`` set to ``values`` (not validated)."""
+    aero = dataclasses.replace(params.aero(mode), **{n: float(v) for n, v in zip(names, values)})
+    return params.with_aero(mode, aero)
+
+
+def _draw(params: Params, mode: str, names: tuple[str, ...], mu: np.ndarray, cov: np.ndarray, n_samples: int,
+          seed: int) -> tuple[np.ndarray, list[Params | None]]:
+    """Coefficient draws, shape (n_samples, k), and the parameters of each (None where non-physical)."""
+    rng = np.random.default_rng(seed)
+    # eigh handles the singular covariances of fits with exactly dependent coefficients
+    samples = rng.multivariate_normal(mu, cov, size=n_samples, method="eigh")
+    sample_params: list[Params | None] = []
+    for s in samples:
+        try:
+            sample_params.append(validate_params(_with_values(params, mode, names, s)))
+        except ValueError:
+            sample_params.append(None)
+    return samples, sample_params
+
+
+def _grid_optimum_arrays(solved: Sequence[Solved | None], powers: Sequence[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each draw's grid optimum per power model: energy [J], throttle [-], pitch [rad], each shape (K, n).
+
+    NaN where a draw was not planned (None) or has no feasible plan for that power model.
+    """
+    k, n = len(powers), len(solved)
+    energy, thrust, pitch = np.full((k, n), np.nan), np.full((k, n), np.nan), np.full((k, n), np.nan)
+    for j, s in enumerate(solved):
+        if s is None:
+            continue
+        for i, kind in enumerate(powers):
+            o = s.grid.get(kind)
+            if o is not None:
+                energy[i, j], thrust[i, j], pitch[i, j] = o.energy_J, o.thrust, o.pitch_rad
+    return energy, thrust, pitch
+
+
 def monte_carlo(
     scenario: Scenario | None,
     params: Params | None,
@@ -175,7 +214,7 @@ def monte_carlo(
     seed : int
         Seed of the random generator (reproducible draws).
     powers, integrator, workers, progress
-        As :func:`sensitivity_study`; progress counts draws.
+        As :func:`model.studies.sensitivity.sensitivity_study`; progress counts draws.
 
     Returns
     -------
@@ -186,36 +225,15 @@ def monte_carlo(
     names, mu, cov = _check_distribution(mode, names, mean, covariance)
     n_samples, seed = check_int("n_samples", n_samples, 1), check_int("seed", seed)
 
-    def with_values(values: np.ndarray) -> Params:
-        aero = dataclasses.replace(params.aero(mode), **{n: float(v) for n, v in zip(names, values)})
-        return params.with_aero(mode, aero)
-
-    base_params = validate_params(with_values(mu))
-    rng = np.random.default_rng(seed)
-    # eigh handles the singular covariances of fits with exactly dependent coefficients
-    samples = rng.multivariate_normal(mu, cov, size=n_samples, method="eigh")
-    valid = np.ones(len(samples), dtype=bool)
-    sample_params: list[Params | None] = []
-    for i, s in enumerate(samples):
-        try:
-            sample_params.append(validate_params(with_values(s)))
-        except ValueError:
-            valid[i] = False
-            sample_params.append(None)
+    base_params = validate_params(_with_values(params, mode, names, mu))
+    samples, sample_params = _draw(params, mode, names, mu, cov, n_samples, seed)
+    valid = np.array([p is not None for p in sample_params], dtype=bool)
 
     def job(p: Params | None):
         return None if p is None else solve(scenario, p, powers, False, integrator)
 
     solved = run_all([lambda p=base_params: job(p)] + [lambda p=p: job(p) for p in sample_params], workers, progress)
-    k, n = len(powers), len(samples)
-    energy, thrust, pitch = np.full((k, n), np.nan), np.full((k, n), np.nan), np.full((k, n), np.nan)
-    for j, s in enumerate(solved[1:]):
-        if s is None:
-            continue
-        for i, kind in enumerate(powers):
-            o = s.grid.get(kind)
-            if o is not None:
-                energy[i, j], thrust[i, j], pitch[i, j] = o.energy_J, o.thrust, o.pitch_rad
+    energy, thrust, pitch = _grid_optimum_arrays(solved[1:], powers)
     return MonteCarloStudy(mode=mode, names=names, mean=mu, covariance=cov, samples=samples, valid=valid, powers=powers,
                            energy_J=energy, thrust=thrust, pitch_rad=pitch, baseline=solved[0].grid, seed=seed,
                            elapsed_s=time.perf_counter() - t0)

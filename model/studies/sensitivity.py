@@ -256,6 +256,28 @@ def _rows_for(solved: Solved, change: CoefficientChange | None, params: Params, 
     return rows
 
 
+def _variants(params: Params, coefficients: Sequence[tuple[str, str] | str],
+              changes_pct: Sequence[float]) -> tuple[list[CoefficientChange], list[Params]]:
+    """Each coefficient changed by each percentage (every pair once, in the order given) and its parameters.
+
+    Raises ValueError naming ``coefficients`` or ``changes_pct`` (see :func:`sensitivity_study`).
+    """
+    coefs = [parse_coefficient(c) if isinstance(c, str) else tuple(c) for c in coefficients]
+    for c in coefs:
+        if len(c) != 2:
+            raise ValueError(f"coefficients: expected (mode, name) pairs, got {c!r}")
+        parse_coefficient(f"{c[0]}.{c[1]}")
+    changes = [finite_float("changes_pct", pct) for pct in changes_pct]
+    variants = [CoefficientChange(m, n, pct) for (m, n) in dict.fromkeys(coefs) for pct in dict.fromkeys(changes)]
+    variant_params = []
+    for v in variants:
+        try:
+            variant_params.append(validate_params(v.apply(params)))
+        except ValueError as exc:
+            raise ValueError(f"changes_pct: {v.mode}.{v.name} {v.change_pct:+g} % gives non-physical parameters ({exc})") from None
+    return variants, variant_params
+
+
 def sensitivity_study(
     scenario: Scenario | None = None,
     params: Params | None = None,
@@ -276,7 +298,7 @@ def sensitivity_study(
     Parameters
     ----------
     scenario, params, powers, integrator
-        As :func:`energy_surface`.
+        As :func:`model.studies.surface.energy_surface`.
     coefficients : sequence of (mode, name) or 'mode.name'
         Coefficients to change, e.g. ``[('climb', 'CL1')]`` or ``['glide.CL2']``.
     changes_pct : sequence of float
@@ -286,7 +308,7 @@ def sensitivity_study(
         Report the planner's continuous optimum (True) or its best grid node (False, one plan per
         variant for all power models). Both are in every row.
     workers : int
-        Threads planning variants side by side (see :data:`DEFAULT_WORKERS`).
+        Threads planning variants side by side (see :data:`model.studies.common.DEFAULT_WORKERS`).
     progress : callable(done, total), optional
         Called after each variant (the baseline included).
 
@@ -302,20 +324,7 @@ def sensitivity_study(
     """
     t0 = time.perf_counter()
     scenario, params, powers, workers = check_study_inputs(scenario, params, powers, workers)
-    coefs = [parse_coefficient(c) if isinstance(c, str) else tuple(c) for c in coefficients]
-    for c in coefs:
-        if len(c) != 2:
-            raise ValueError(f"coefficients: expected (mode, name) pairs, got {c!r}")
-        parse_coefficient(f"{c[0]}.{c[1]}")
-    changes = [finite_float("changes_pct", pct) for pct in changes_pct]
-    variants = [CoefficientChange(m, n, pct) for (m, n) in dict.fromkeys(coefs) for pct in dict.fromkeys(changes)]
-    variant_params = []
-    for v in variants:
-        try:
-            variant_params.append(validate_params(v.apply(params)))
-        except ValueError as exc:
-            raise ValueError(f"changes_pct: {v.mode}.{v.name} {v.change_pct:+g} % gives non-physical parameters ({exc})") from None
-
+    variants, variant_params = _variants(params, coefficients, changes_pct)
     jobs = [lambda p=p: solve(scenario, p, powers, refine, integrator) for p in [params, *variant_params]]
     solved = run_all(jobs, workers, progress)
     base_solved, var_solved = solved[0], solved[1:]

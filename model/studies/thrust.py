@@ -186,7 +186,7 @@ def thrust_study(
     Parameters
     ----------
     scenario, params, powers, integrator, progress
-        As :func:`energy_surface`.
+        As :func:`model.studies.surface.energy_surface`.
     refine : bool
         Compare the shortcut with the planner's continuous optimum (True) or its best grid node.
     n_fine : int
