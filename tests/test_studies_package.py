@@ -12,7 +12,7 @@ STUDY_MODULES = ("surface", "thrust", "sensitivity", "monte_carlo_study", "missi
 
 
 def test_importing_the_package_imports_nothing_heavy():
-    heavy = ("numpy", "pandas", "scipy", "plotly", "numba", "model.flight", "model.plan", "model.studies.common")
+    heavy = ("numpy", "pandas", "scipy", "plotly", "numba", "model.flight", "model.planning", "model.studies.common")
     code = ("import sys, model.studies; "
             f"print(','.join(m for m in {heavy!r} if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -8,7 +8,7 @@ therefore plans once per flight model (per coefficient variant, per Monte Carlo 
 multiplies that plan's switch-time grid by each power curve (:func:`grid_optima`). Only the
 *continuous* optimum (the planner's refinement) differs per power model, because where the zoom
 goes depends on P; with ``refine=True`` each further power model costs one more refinement of the
-same plan (:func:`model.plan.planner.refine_plan`), not another grid. :func:`solve` does both and
+same plan (:func:`model.planning.planner.refine_plan`), not another grid. :func:`solve` does both and
 returns a :class:`Solved`.
 
 Every study takes an optional ``progress(done, total)`` callback (:data:`Progress`); the CLI prints
@@ -28,7 +28,9 @@ import numpy as np
 
 from model.flight.params import Params, validate_params
 from model.flight.power import POWER_KINDS, PowerModel, make_power_model
-from model.plan.planner import Candidate, PlanResult, Scenario, plan, refine_plan, validate_scenario
+from model.planning.planner import plan, refine_plan
+from model.planning.result import Candidate, PlanResult
+from model.planning.scenario import Scenario, validate_scenario
 
 __all__ = [
     "Progress",

@@ -13,7 +13,9 @@ import pandas as pd
 from model.flight.integrate import Trajectory
 from model.flight.params import Params
 from model.flight.power import POWER_KINDS
-from model.plan.planner import PlanResult, Scenario, plan
+from model.planning.planner import plan
+from model.planning.result import PlanResult
+from model.planning.scenario import Scenario
 from model.studies.common import Progress, check_study_inputs, json_fields, json_scenario, run_all
 
 __all__ = ["DEFAULT_BATTERY_WH", "MissionRow", "MissionSummary", "summarize_plan", "mission_summary"]

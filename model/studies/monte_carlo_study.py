@@ -13,7 +13,7 @@ import pandas as pd
 
 from model.flight.params import COEFFICIENT_NAMES, Params, validate_params
 from model.flight.power import POWER_KINDS
-from model.plan.planner import Scenario
+from model.planning.scenario import Scenario
 from model.studies.common import (
     DEFAULT_WORKERS,
     Optimum,

@@ -11,7 +11,7 @@ import pandas as pd
 
 from model.flight.params import Params
 from model.flight.power import POWER_KINDS
-from model.plan.planner import Scenario
+from model.planning.scenario import Scenario
 from model.studies.common import (
     Optimum,
     Progress,

@@ -13,7 +13,7 @@ from scipy.interpolate import PchipInterpolator
 
 from model.flight.params import Params
 from model.flight.power import POWER_KINDS, PowerModel
-from model.plan.planner import Scenario
+from model.planning.scenario import Scenario
 from model.studies.common import (
     Optimum,
     Progress,
