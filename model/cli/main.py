@@ -11,6 +11,7 @@ point group (the dashboard registers ``robird dashboard`` that way, so model/ ne
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from importlib.metadata import entry_points
 from typing import Callable, Sequence
@@ -20,11 +21,29 @@ from model.cli.options import CliError
 __all__ = ["main", "build_parser", "CliError"]
 
 
+# What argparse takes for a negative number rather than an option: its own pattern misses exponents
+# and so refused ``--goal 300 -1e6`` as a missing argument; -inf and -nan reach the model's checks.
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+#: Longest error line printed [characters]; the model caps what it quotes, this caps the rest.
+MAX_MESSAGE_CHARS = 500
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (no usage dump) so scripts see a single clear line."""
 
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {_one_line(message)}\n")
+
+
+def _one_line(message: str) -> str:
+    """The first line of ``message``, cut to :data:`MAX_MESSAGE_CHARS`."""
+    line = message.strip().splitlines()[0] if message.strip() else ""
+    return line if len(line) <= MAX_MESSAGE_CHARS else line[:MAX_MESSAGE_CHARS - 3] + "..."
 
 
 # --------------------------------------------------------------------------------------------------
@@ -69,7 +88,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except (ValueError, OSError) as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        msg = _one_line(str(exc)) or type(exc).__name__
         print(f"robird {args.command}: error: {msg}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

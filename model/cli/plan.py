@@ -36,7 +36,7 @@ def format_plan(result) -> str:
         f"Plan from A={tuple(s.start_m)} to B={tuple(s.goal_m)} m, initial airspeed {s.airspeed_m_s:g} m/s, "
         f"{s.power_model().describe()}",
         f"  best glide: pitch {fmt(result.glide.pitch_rad, 4)} rad, slope {fmt(result.glide.slope, 4)} "
-        f"(glide ratio {result.glide.glide_ratio:.2f}), {fmt(result.glide.airspeed_m_s, 1)} m/s",
+        f"({_glide_ratio(result.glide)}), {fmt(result.glide.airspeed_m_s, 1)} m/s",
         f"  max climb slope {fmt(result.max_climb.slope, 3)} at pitch {fmt(result.max_climb.pitch_rad, 3)} rad; "
         f"steepest glide slope {fmt(result.steepest_glide.slope, 3)}; goal slope {fmt(result.goal_slope, 3)}",
         f"  {result.kind}{' (goal behind A: mirrored)' if result.mirrored else ''}, {result.integrator} integrator, "
@@ -69,6 +69,15 @@ def format_plan(result) -> str:
             for c in ok:
                 lines.append(f"                 {c.pitch_rad:+11.4f}  {c.thrust:8.3f}  {c.t_switch_s:12.3f}  {c.energy_J:10.1f}")
     return "\n".join(lines)
+
+
+def _glide_ratio(glide) -> str:
+    """``glide ratio 6.40``; a glide that does not descend (lift stronger than the sink) has none."""
+    if not glide.exists:
+        return "no steady glide"
+    if glide.slope >= 0:
+        return "rises in this lift: no glide ratio"
+    return f"glide ratio {glide.glide_ratio:.2f}"
 
 
 def register(sub) -> None:

@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from model.cli.options import add_scenario_options, params_with_wind, scenario_from_args
-from model.flight.params import params_from_dict
+from model.flight.params import params_from_dict, read_json
+from model.flight.input_bounds import listing
 
 __all__ = ["register", "load_fit_json", "format_surface", "format_thrust", "format_sensitivity", "format_monte_carlo",
            "format_mission"]
@@ -154,6 +155,8 @@ def _cmd_thrust(args) -> int:
 # --------------------------------------------------------------------------------------------------
 # sensitivity (and Monte Carlo)
 
+MAX_FIT_JSON_BYTES = 16 << 20  # `robird fit --json` of a few logs is tens of KB
+
 
 def load_fit_json(path: str | Path) -> dict:
     """A fitted set with its uncertainty from JSON, checked at the edge.
@@ -168,14 +171,7 @@ def load_fit_json(path: str | Path) -> dict:
 
     path = Path(path)
     where = f"--monte-carlo {path}"
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ValueError(f"{where}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{where}: cannot read ({exc})") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{where}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    data = read_json(path, where, MAX_FIT_JSON_BYTES)
     if not isinstance(data, dict):
         raise ValueError(f"{where}: expected a JSON object")
     missing = [k for k in ("mode", "names", "coefficients") if k not in data]
@@ -186,9 +182,11 @@ def load_fit_json(path: str | Path) -> dict:
     names, coefs = data["names"], data["coefficients"]
     if not isinstance(names, list) or not isinstance(coefs, dict):
         raise ValueError(f"{where}: 'names' must be a list and 'coefficients' an object")
+    if not all(isinstance(n, str) for n in names):
+        raise ValueError(f"{where}: 'names' must be a list of coefficient names (strings)")
     absent = [n for n in names if n not in coefs]
     if absent:
-        raise ValueError(f"{where}: 'coefficients' has no value for {', '.join(map(str, absent))}")
+        raise ValueError(f"{where}: 'coefficients' has no value for {listing(absent, quote=False)}")
     if "covariance" in data:
         cov = data["covariance"]
     else:

@@ -50,6 +50,7 @@ __all__ = [
     "trajectory_from_states",
     "Simulation",
     "simulate",
+    "MAX_SIMULATION_SAMPLES",
 ]
 
 
@@ -439,6 +440,10 @@ class Simulation:
     t_end_s: float
 
 
+#: Most samples :func:`simulate` returns: 100,000 samples of the 9 trajectory columns are 7 MB
+#: (100 million asked for 21 GB); the integrator's own steps are far fewer.
+MAX_SIMULATION_SAMPLES = 100_000
+
 _SIM_STATUS = {RunStatus.TIME_LIMIT: "completed", RunStatus.STALLED: "stalled", RunStatus.REVERSED: "reversed",
                RunStatus.FAILED: "failed", RunStatus.REACHED_X: "completed"}
 
@@ -472,7 +477,7 @@ def simulate(
     start_m : (float, float)
         Start (x, altitude) [m].
     n_samples : int
-        Samples of the returned trajectory, >= 2.
+        Samples of the returned trajectory, 2 to :data:`MAX_SIMULATION_SAMPLES`.
     power_W : float
         Electrical power while flying, for the energy column [W].
     """
@@ -495,8 +500,13 @@ def simulate(
         raise ValueError(f"speed: must be > 0, got {airspeed_m_s!r}")
     if duration_s <= 0:
         raise ValueError(f"duration: must be > 0, got {duration_s!r}")
-    if n_samples < 2:
-        raise ValueError(f"n_samples: must be >= 2, got {n_samples!r}")
+    if len(start_m) != 2:
+        raise ValueError(f"start: expected (x, altitude), got {start_m!r}")
+    start_m = tuple(finite_float("start", v) for v in start_m)
+    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 2:
+        raise ValueError(f"n_samples: must be an integer >= 2, got {n_samples!r}")
+    if n_samples > MAX_SIMULATION_SAMPLES:
+        raise ValueError(f"n_samples: at most {MAX_SIMULATION_SAMPLES:,}, got {n_samples:,}")
     integ = get_integrator(integrator) if isinstance(integrator, str) else integrator
     c = mode_constants(params, mode, np.array([pitch_rad]), np.array([throttle]))
     y0 = initial_state(start_m[0], start_m[1], airspeed_m_s, np.array([pitch_rad]))

@@ -28,6 +28,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from model.flight.input_bounds import listing, read_bounded, shown
+
 __all__ = [
     "Airframe",
     "AeroCoefficients",
@@ -43,6 +45,11 @@ __all__ = [
     "params_to_dict",
     "load_params",
     "dump_params",
+    "BOUNDS",
+    "WING_LOADING_KG_M2",
+    "MAX_THRUST_TO_WEIGHT",
+    "MAX_PARAMS_BYTES",
+    "read_json",
 ]
 
 
@@ -241,19 +248,83 @@ def finite_float(name: str, value: Any) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {value!r}") from None
+        raise ValueError(f"{name}: expected a number, got {shown(value)}") from None
+    except OverflowError:  # an int beyond the float range
+        raise ValueError(f"{name}: must be finite, got an integer of about {int(value.bit_length() * 0.30103)} digits") from None
     if not math.isfinite(v):
-        raise ValueError(f"{name}: must be finite, got {value!r}")
+        raise ValueError(f"{name}: must be finite, got {shown(value)}")
     return v
 
 
 def _check_value(where: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{where}: expected a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{where}: must be finite, got {value!r}")
-    return value
+        raise ValueError(f"{where}: expected a number, got {shown(value)}")
+    return finite_float(where, value)
+
+
+# --------------------------------------------------------------------------------------------------
+# plausible ranges
+
+#: Plausible range (low, high) of every parameter, inclusive, by section (``aero``: both the glide
+#: and the climb set): what a bird-sized airframe, flapping or fixed wing, of 1 g to 25 kg can have,
+#: with a wide margin. Values beyond are refused: they are slips or a fit gone astray, and they make
+#: the flight equations so fast or stiff that a plan runs for minutes (1e300 in ``climb.Cd2`` asked
+#: for 7.5 GB). ``> 0`` and ``>= 0`` are checked first, with their own messages.
+BOUNDS: dict[str, dict[str, tuple[float, float]]] = {
+    "airframe": {
+        "mass_kg": (0.001, 25.0),  # a 2 g hummingbird to the heaviest flying birds (great bustard, ~20 kg)
+        "area_m2": (1e-4, 2.0),  # 1 cm^2 to the largest bird wings (albatross, condor: ~1 m^2)
+        "rho_kg_m3": (0.1, 2.0),  # air at 17 km (birds are seen up to 11 km: 0.36) to cold sea-level air (1.4)
+        "g_m_s2": (9.5, 10.5),  # Earth: 9.78 at the equator to 9.83 at the poles; room for a rounded 10
+    },
+    "aero": {
+        "Cd1": (-5.0, 5.0),  # a flat plate broadside has Cd 2; negative: flapping thrust fitted into the drag
+        "Cd2": (-50.0, 50.0),  # [1/rad]: Cd changes by a few at most over the 0.6 rad to the stall
+        "CL1": (-5.0, 5.0),  # wings stall at CL 1.5-2.5; flapping wings reach 3-5 briefly
+        "CL2": (-50.0, 50.0),  # [1/rad]: thin-airfoil theory gives 2 pi
+        "CdL": (0.0, 1000.0),  # the seed fitted 26-28; 1000 settles the body-z velocity within milliseconds
+        "F_N": (0.0, 500.0),  # [N]: twice the weight of a 25 kg airframe
+    },
+    "wind": {
+        "x_m_s": (-50.0, 50.0),  # hurricane force is 33 m/s; no bird flies in 50
+        "h_m_s": (-50.0, 50.0),  # thermals and ridge lift stay under 10 m/s; storm updrafts reach ~50
+    },
+    "limits": {
+        "top_speed_m_s": (0.0, 150.0),  # a stooping peregrine reaches about 90 m/s
+        "stall_alpha_rad": (0.0, math.pi / 2),
+    },
+}
+#: Wing loading, mass over wing area [kg/m^2]: flying birds span about 1 (swallows) to 25 (swans);
+#: a 1 g airframe on 2 m^2 of wing made the plan's equations stiff enough to take 15 s.
+WING_LOADING_KG_M2 = (0.5, 50.0)
+#: Highest climb thrust over weight at full throttle [-]: the Robird has 1.25, racing drones about 5.
+MAX_THRUST_TO_WEIGHT = 10.0
+#: Largest parameters JSON file [bytes]; one is about 1 KB.
+MAX_PARAMS_BYTES = 1 << 20
+
+
+def _check_bounds(where: str, section: str, obj: Any) -> None:
+    """Each value of ``obj`` (of ``section``) inside :data:`BOUNDS`; ``where`` starts the name in the error."""
+    table = BOUNDS["aero" if isinstance(obj, AeroCoefficients) else section]
+    for name, (lo, hi) in table.items():
+        v = getattr(obj, name)
+        if not lo <= v <= hi:
+            raise ValueError(f"{where}.{name}: {v:.6g} is outside the plausible range [{lo:g}, {hi:g}] "
+                             "for a bird-sized airframe")
+
+
+def _check_combined(where: str, params: "Params") -> None:
+    """Wing loading and thrust over weight, which the per-value bounds alone do not keep plausible."""
+    af = params.airframe
+    lo, hi = WING_LOADING_KG_M2
+    loading = af.mass_kg / af.area_m2
+    if not lo <= loading <= hi:
+        raise ValueError(f"{where}airframe: wing loading mass_kg / area_m2 = {loading:.4g} kg/m^2 is outside the "
+                         f"plausible range [{lo:g}, {hi:g}] for a flying airframe")
+    tw = params.climb.F_N / (af.mass_kg * af.g_m_s2)
+    if tw > MAX_THRUST_TO_WEIGHT:
+        raise ValueError(f"{where}climb.F_N: thrust over weight F_N / (mass_kg g_m_s2) = {tw:.4g} is above the "
+                         f"plausible {MAX_THRUST_TO_WEIGHT:g}")
 
 
 def _check_physical(section: str, obj: Any) -> None:
@@ -284,6 +355,8 @@ def validate_params(params: Params) -> Params:
         for f in dataclasses.fields(cls):
             _check_value(f"{section}.{f.name}", getattr(obj, f.name))
         _check_physical(section, obj)
+        _check_bounds(section, section, obj)
+    _check_combined("", params)
     if params.envelope is not None:
         if not isinstance(params.envelope, Envelope):
             raise ValueError(f"params.envelope: expected Envelope or None, got {type(params.envelope).__name__}")
@@ -302,9 +375,9 @@ def params_from_dict(data: Mapping[str, Any], source: str = "params") -> Params:
     """
     if not isinstance(data, Mapping):
         raise ValueError(f"{source}: expected a JSON object at the top level, got {type(data).__name__}")
-    unknown = sorted(set(data) - set(_SECTIONS) - {_ENVELOPE})
+    unknown = sorted(map(str, set(data) - set(_SECTIONS) - {_ENVELOPE}))
     if unknown:
-        raise ValueError(f"{source}: unknown section(s) {', '.join(unknown)}; expected {', '.join(_SECTIONS)}"
+        raise ValueError(f"{source}: unknown section(s) {listing(unknown, quote=False)}; expected {', '.join(_SECTIONS)}"
                          f" (and optionally {_ENVELOPE})")
     missing = [s for s in _SECTIONS if s not in data and s not in _OPTIONAL_SECTIONS]
     if missing:
@@ -317,26 +390,30 @@ def params_from_dict(data: Mapping[str, Any], source: str = "params") -> Params:
         if not isinstance(body, Mapping):
             raise ValueError(f"{source}: section {section!r} must be an object, got {type(body).__name__}")
         names = [f.name for f in dataclasses.fields(cls)]
-        unknown = sorted(set(body) - set(names))
+        unknown = sorted(map(str, set(body) - set(names)))
         if unknown:
-            raise ValueError(f"{source}: unknown key(s) in {section}: {', '.join(unknown)}; expected {', '.join(names)}")
+            raise ValueError(f"{source}: unknown key(s) in {section}: {listing(unknown, quote=False)}; "
+                             f"expected {', '.join(names)}")
         missing = [n for n in names if n not in body]
         if missing:
             raise ValueError(f"{source}: missing key(s) in {section}: {', '.join(missing)}")
         obj = cls(**{n: _check_value(f"{source}: {section}.{n}", body[n]) for n in names})
         try:
             _check_physical(section, obj)
+            _check_bounds(section, section, obj)
         except ValueError as exc:
             raise ValueError(f"{source}: {exc}") from None
         built[section] = obj
     if data.get(_ENVELOPE) is not None:
         built[_ENVELOPE] = _envelope_from_dict(data[_ENVELOPE], source)
-    return Params(**built)
+    params = Params(**built)
+    _check_combined(f"{source}: ", params)
+    return params
 
 
 def _range_of(where: str, value: Any) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ValueError(f"{where}: expected [low, high], got {value!r}")
+        raise ValueError(f"{where}: expected [low, high], got {shown(value)}")
     lo, hi = (_check_value(where, v) for v in value)
     if lo > hi:
         raise ValueError(f"{where}: low {lo!r} is above high {hi!r}")
@@ -349,7 +426,7 @@ def _envelope_from_dict(body: Any, source: str) -> Envelope:
         raise ValueError(f"{where}: must be an object, got {type(body).__name__}")
     unknown = sorted(set(body) - {"glide", "climb"})
     if unknown:
-        raise ValueError(f"{where}: unknown key(s) {', '.join(map(str, unknown))}; expected glide, climb")
+        raise ValueError(f"{where}: unknown key(s) {listing(map(str, unknown), quote=False)}; expected glide, climb")
     modes: dict[str, ModeEnvelope | None] = {}
     for mode in ("glide", "climb"):
         m = body.get(mode)
@@ -362,7 +439,7 @@ def _envelope_from_dict(body: Any, source: str) -> Envelope:
         missing = [k for k in ENVELOPE_RANGES if k not in m]
         if extra or missing:
             raise ValueError(f"{where}.{mode}: expected the keys {', '.join(ENVELOPE_RANGES)}"
-                             + (f"; unknown {', '.join(map(str, extra))}" if extra else "")
+                             + (f"; unknown {listing(map(str, extra), quote=False)}" if extra else "")
                              + (f"; missing {', '.join(missing)}" if missing else ""))
         modes[mode] = ModeEnvelope(**{k: _range_of(f"{where}.{mode}.{k}", m[k]) for k in ENVELOPE_RANGES})
     return Envelope(**modes)
@@ -382,19 +459,42 @@ def params_to_dict(params: Params) -> dict[str, Any]:
 
 
 def load_params(path: str | Path) -> Params:
-    """Read and validate a params JSON file; errors name the file."""
+    """Read and validate a params JSON file (at most :data:`MAX_PARAMS_BYTES`); errors name the file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ValueError(f"--params {path}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"--params {path}: cannot read ({exc})") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"--params {path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    data = read_json(path, f"--params {path}", MAX_PARAMS_BYTES)
     return params_from_dict(data, source=str(path))
+
+
+def read_json(path: Path, where: str, max_bytes: int) -> Any:
+    """The JSON value in the file at ``path``, read within ``max_bytes``; errors start with ``where``.
+
+    Integers too long for a float become infinite floats (refused as not finite by the checks),
+    not Python's digit-limit ValueError; nesting too deep for the parser is refused by name.
+    """
+    try:
+        blob = read_bounded(path, max_bytes)
+    except FileNotFoundError:
+        raise ValueError(f"{where}: file not found") from None
+    except OSError as exc:
+        raise ValueError(f"{where}: cannot read ({exc.strerror or exc})") from None
+    if len(blob) > max_bytes:
+        raise ValueError(f"{where}: more than {max_bytes:,} bytes, the limit for this file")
+    try:
+        text = blob.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{where}: not UTF-8 text (byte {exc.start})") from None
+    try:
+        return json.loads(text, parse_int=_json_int)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{where}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except RecursionError:
+        raise ValueError(f"{where}: not valid JSON (nested too deeply)") from None
+
+
+def _json_int(digits: str) -> int | float:
+    # Python refuses ints of over 4,300 digits with a ValueError naming no file; any int past 309
+    # digits is beyond the float range anyway, and float() makes it inf
+    return int(digits) if len(digits) <= 300 else float(digits)
 
 
 def dump_params(params: Params, path: str | Path | None = None) -> str:

@@ -25,12 +25,14 @@ import io
 import math
 import os
 import re
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from model.flight.input_bounds import listing, read_bounded, shown
 from model.logs.flight_log import FlightLog, LogError
 from model.logs.resample import build_flight_log
 from model.logs.schema import FIELDS, UNITS, Column, resolve_columns
@@ -120,9 +122,14 @@ def _read_bytes(source: str | os.PathLike | bytes | bytearray, name: str | None,
         raise LogError(f"{label}: {size / 2**20:.1f} MB is over the limit of {max_bytes / 2**20:.1f} MB "
                        "(max_bytes); cut the log to the flight of interest")
     try:
-        return label, path.read_bytes()
+        # st_size is 0 for devices and pipes (and a file may grow): the read itself stops at the limit
+        blob = read_bounded(path, max_bytes)
     except OSError as exc:
         raise LogError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    if len(blob) > max_bytes:
+        raise LogError(f"{label}: more than {max_bytes / 2**20:.1f} MB, the limit (max_bytes); "
+                       "cut the log to the flight of interest")
+    return label, blob
 
 
 @dataclass(frozen=True)
@@ -161,9 +168,9 @@ def _read_table(label: str, text: str) -> _Table:
         raise LogError(f"{label}: empty file (no header, no data)") from None
     header = [str(c).strip() for c in df.columns]
     df.columns = header
-    dupes = sorted({h for h in header if header.count(h) > 1})
+    dupes = sorted(h for h, n in Counter(header).items() if n > 1)  # counted once each: 30,000 columns took 26 s
     if dupes:
-        raise LogError(f"{label}: column name(s) {', '.join(map(repr, dupes))} appear more than once in the header")
+        raise LogError(f"{label}: column name(s) {listing(dupes)} appear more than once in the header")
     line_of = np.arange(df.shape[0]) + n_lead + 2  # the header is line n_lead + 1
     return _Table(header, df, line_of)
 
@@ -173,8 +180,7 @@ def _sniff_sep(label: str, header_line: str) -> str:
     counts = {sep: header_line.count(sep) for sep in (",", ";", "\t")}
     sep = max(counts, key=counts.get)
     if counts[sep] == 0:
-        shown = header_line if len(header_line) <= 60 else header_line[:57] + "..."
-        raise LogError(f"{label}: does not look like CSV: no ',', ';' or tab in the header line {shown!r}")
+        raise LogError(f"{label}: does not look like CSV: no ',', ';' or tab in the header line {shown(header_line)}")
     return sep
 
 
@@ -215,11 +221,11 @@ def _parse_numbers(label: str, table: _Table, resolved: dict[str, Column], units
         if bad.any():
             first = int(np.flatnonzero(bad)[0])
             more = int(bad.sum()) - 1
-            raise LogError(f"{label}: column {col.source!r} {_row_ref(first, table.line_of)}: not a number: {s.iloc[first]!r}"
+            raise LogError(f"{label}: column {shown(col.source)} {_row_ref(first, table.line_of)}: not a number: {shown(s.iloc[first])}"
                            + (f" (and {more} more such cells)" if more else ""))
         if np.isinf(num).any():
             first = int(np.flatnonzero(np.isinf(num))[0])
-            raise LogError(f"{label}: column {col.source!r} {_row_ref(first, table.line_of)}: not a finite number: {s.iloc[first]!r}")
+            raise LogError(f"{label}: column {shown(col.source)} {_row_ref(first, table.line_of)}: not a finite number: {shown(s.iloc[first])}")
         factor = UNITS[FIELDS[k].kind][col.unit]
         values[k] = num * (factor if factor is not None else 1.0)
     return values, resolved
@@ -277,7 +283,7 @@ def _drop_untimed(rows: _Rows) -> None:
     rows.drop(np.isnan(rows.time_s), "no time stamp")
     n = rows.time_s.size
     if n == 0:
-        raise LogError(f"{label}: no row has a time stamp in column {rows.source('time')!r}")
+        raise LogError(f"{label}: no row has a time stamp in column {shown(rows.source('time'))}")
     if n == 1:
         raise LogError(f"{label}: a single data row; a log needs a time series")
 
@@ -288,7 +294,7 @@ def _check_time_order(rows: _Rows) -> None:
     dec = np.flatnonzero(np.diff(t) < 0)
     if dec.size:
         i = int(dec[0]) + 1
-        raise LogError(f"{rows.label}: column {rows.source('time')!r} {rows.ref(i)}: time decreases "
+        raise LogError(f"{rows.label}: column {shown(rows.source('time'))} {rows.ref(i)}: time decreases "
                        f"({t[i]:.6g} s after {t[i - 1]:.6g} s); sort the log or check the time column and unit")
 
 
@@ -315,8 +321,8 @@ def _merge_same_time(rows: _Rows) -> None:
         if conflict.any():
             g, kcol = np.argwhere(conflict)[0]
             members = np.flatnonzero(group == g)
-            raise LogError(f"{rows.label}: column {rows.source('time')!r} {rows.ref(int(members[1]))}: time {t[members[0]]:.6g} s is "
-                           f"duplicated with different values in column {rows.source(keys[kcol])!r} "
+            raise LogError(f"{rows.label}: column {shown(rows.source('time'))} {rows.ref(int(members[1]))}: time {t[members[0]]:.6g} s is "
+                           f"duplicated with different values in column {shown(rows.source(keys[kcol]))} "
                            f"(rows {members[0] + 1} and {members[1] + 1})")
         merged = frame.groupby(group).first()
         rows.dropped["merged into a row with the same time stamp"] = int(same_t.sum())
@@ -333,7 +339,7 @@ def _check_time_gaps(rows: _Rows, max_gap_s: float) -> None:
     gaps = np.flatnonzero(np.diff(t) > max_gap_s)
     if gaps.size:
         i = int(gaps[0])
-        raise LogError(f"{rows.label}: column {rows.source('time')!r}: time gap of {t[i + 1] - t[i]:.3g} s between "
+        raise LogError(f"{rows.label}: column {shown(rows.source('time'))}: time gap of {t[i + 1] - t[i]:.3g} s between "
                        f"{rows.ref(i)} and {rows.ref(i + 1)} (limit {max_gap_s:g} s, max_gap_s); split the log at the gap")
 
 
@@ -349,8 +355,8 @@ def _check_values(rows: _Rows) -> None:
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             src, unit, _ = columns[key]
-            shown = values[key][i] / (UNITS[FIELDS[key].kind][unit] or 1.0)  # in the file's unit
-            raise LogError(f"{rows.label}: column {src!r} {rows.ref(i)}: {what} ({shown:.6g} {unit})"
+            in_file_unit = values[key][i] / (UNITS[FIELDS[key].kind][unit] or 1.0)
+            raise LogError(f"{rows.label}: column {shown(src)} {rows.ref(i)}: {what} ({in_file_unit:.6g} {unit})"
                            + (f"; {hint}" if hint else ""))
 
     with np.errstate(invalid="ignore"):  # an empty cell is NaN: it compares False, and must do so quietly
@@ -380,7 +386,7 @@ def _drop_outside_common_span(rows: _Rows) -> None:
             continue
         ok = ~np.isnan(v)
         if ok.sum() < 2:
-            raise LogError(f"{rows.label}: column {rows.source(k)!r} has {'no value' if not ok.any() else 'a single value'}; "
+            raise LogError(f"{rows.label}: column {shown(rows.source(k))} has {'no value' if not ok.any() else 'a single value'}; "
                            "a log needs a time series in every used column")
         first_t = max(first_t, t[ok][0])
         last_t = min(last_t, t[ok][-1])
@@ -403,5 +409,5 @@ def _check_column_gaps(rows: _Rows, max_gap_s: float) -> None:
             i = int(big[0])
             kept = np.flatnonzero(ok)
             r0, r1 = int(kept[i]), int(kept[i + 1])
-            raise LogError(f"{rows.label}: column {rows.source(k)!r}: no value from {rows.ref(r0 + 1)} to "
+            raise LogError(f"{rows.label}: column {shown(rows.source(k))}: no value from {rows.ref(r0 + 1)} to "
                            f"{rows.ref(r1 - 1)} ({tv[i + 1] - tv[i]:.3g} s without a sample; limit {max_gap_s:g} s, max_gap_s)")

@@ -28,6 +28,13 @@ class LogError(ValueError):
     """A flight log that cannot be used; the message names the file, column and row."""
 
 
+# The filter costs (window samples) x (log samples): a 10 s window at the time base's 1 kHz limit is
+# 10^4 operations per sample. A longer window would smooth a climb's whole transient away anyway
+# (the seed used about 1 s), and derivatives by Savitzky-Golay use orders 2 to 4.
+MAX_SMOOTH_S = 10.0
+MAX_POLYORDER = 5
+
+
 @dataclass(frozen=True)
 class SegmentOptions:
     """How a log is split into segments and preprocessed.
@@ -44,9 +51,10 @@ class SegmentOptions:
         smears over half its length; fitting that smear biases the lift coefficients, so half a
         window is left out by default.
     smooth_s : float
-        Savitzky-Golay window for the vertical velocity [s] (rounded to an odd sample count).
+        Savitzky-Golay window for the vertical velocity [s] (rounded to an odd sample count), at
+        most :data:`MAX_SMOOTH_S`.
     polyorder : int
-        Savitzky-Golay polynomial order.
+        Savitzky-Golay polynomial order, 1 to :data:`MAX_POLYORDER`.
     n_initial : int
         Samples averaged for the initial condition (the seed's 100), capped at a tenth of the
         segment so a short segment is not summarised by its own mean.
@@ -66,10 +74,19 @@ class SegmentOptions:
                 raise ValueError(f"{name}: must be a finite number >= 0, got {v!r}")
         if not 0 <= self.glide_throttle < 1:
             raise ValueError(f"glide_throttle: must lie in [0, 1), got {self.glide_throttle!r}")
-        if int(self.polyorder) != self.polyorder or self.polyorder < 1:
+        if self.smooth_s > MAX_SMOOTH_S:
+            raise ValueError(f"smooth_s: at most {MAX_SMOOTH_S:g} s, got {self.smooth_s!r}")
+        if not _whole(self.polyorder) or self.polyorder < 1:
             raise ValueError(f"polyorder: must be an integer >= 1, got {self.polyorder!r}")
-        if int(self.n_initial) != self.n_initial or self.n_initial < 1:
+        if self.polyorder > MAX_POLYORDER:
+            raise ValueError(f"polyorder: at most {MAX_POLYORDER}, got {self.polyorder!r}")
+        if not _whole(self.n_initial) or self.n_initial < 1:
             raise ValueError(f"n_initial: must be an integer >= 1, got {self.n_initial!r}")
+
+
+def _whole(v: object) -> bool:
+    """Whether ``v`` is a whole number (an int, or a finite float without a fraction)."""
+    return isinstance(v, (int, float, np.integer, np.floating)) and math.isfinite(v) and int(v) == v
 
 
 @dataclass(frozen=True, eq=False)

@@ -66,7 +66,8 @@ def load_log(
     max_gap_s : float
         Longest acceptable stretch without a time stamp, or without a value in a used column [s].
     rate_hz : float, optional
-        Rate of the uniform time base [Hz]; default: the file's median row rate.
+        Rate of the uniform time base [Hz], at most :data:`model.logs.resample.MAX_RATE_HZ`;
+        default: the file's median row rate, capped there.
 
     Returns
     -------
@@ -85,6 +86,10 @@ def load_log(
         raise ValueError(f"max_gap_s: must be a positive number, got {max_gap_s!r}")
     if rate_hz is not None and not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and rate_hz > 0):
         raise ValueError(f"rate_hz: must be a positive number, got {rate_hz!r}")
+    from model.logs.resample import MAX_RATE_HZ
+
+    if rate_hz is not None and rate_hz > MAX_RATE_HZ:
+        raise ValueError(f"rate_hz: at most {MAX_RATE_HZ:g} Hz (the highest rate of the time base), got {rate_hz!r}")
     columns = parse_mapping(columns)
     units = parse_units(units)
     read = _reader_for(source, name)

@@ -17,9 +17,20 @@ import pandas as pd
 from model.logs.flight_log import FlightLog, LogError, SegmentOptions, smoothed_derivative, vertical_speed
 from model.logs.schema import FIELDS, OPTIONAL_FIELDS, Column
 
-__all__ = ["build_flight_log"]
+__all__ = ["build_flight_log", "MAX_RATE_HZ", "MAX_ROW_RATE_HZ", "MAX_SAMPLES"]
 
 _EARTH_RADIUS_M = 6371008.8  # mean Earth radius (IUGG), for the local flat-Earth projection of lat/lon
+
+# Limits of the time base, so a few rows cannot ask for terabytes (the rate is 1 / median step).
+#: Highest rate of the uniform time base [Hz]: autopilots log attitude at up to a few hundred Hz and
+#: GPS, baro and throttle at 5-50 Hz; the model's fastest dynamics (the body-z velocity) settle in
+#: hundredths of a second. Faster sources are resampled to this rate, and a note says so.
+MAX_RATE_HZ = 1000.0
+#: Rows closer than 1 / this [Hz] (median) are refused: no flight log's fields come that fast; such
+#: stamps are a time column read in the wrong unit (microseconds read as seconds, ...).
+MAX_ROW_RATE_HZ = 100_000.0
+#: Most samples of the time base: 33 min at 1 kHz, 22 h at 25 Hz; about 16 MB per column.
+MAX_SAMPLES = 2_000_000
 
 
 def build_flight_log(label: str, values: dict[str, np.ndarray], columns: dict[str, Column], rows_read: int,
@@ -50,13 +61,18 @@ def build_flight_log(label: str, values: dict[str, np.ndarray], columns: dict[st
     Raises
     ------
     LogError
-        If the time base has fewer than 5 samples.
+        If the time base would have fewer than 5 or more than :data:`MAX_SAMPLES` samples, or the
+        rows come faster than :data:`MAX_ROW_RATE_HZ`.
     """
     t_s = values["time"] - values["time"][0]
-    source_rate = float(f"{1.0 / float(np.median(np.diff(t_s))):.3g}")  # 3 digits: jittered stamps give 24.97 Hz
-    rate = float(rate_hz) if rate_hz is not None else source_rate
+    notes: list[str] = []
+    rate, source_rate = _time_base_rate(label, columns, t_s, rate_hz, notes)
     dt = 1.0 / rate
-    n = int(math.floor(t_s[-1] / dt + 1e-9)) + 1
+    n_float = t_s[-1] / dt + 1e-9
+    if n_float + 1 > MAX_SAMPLES:
+        raise LogError(f"{label}: {t_s[-1]:.4g} s at {rate:.4g} Hz is {n_float + 1:.3g} samples, over the limit of "
+                       f"{MAX_SAMPLES:,} samples; cut the log or lower the rate of the time base (--rate, rate_hz)")
+    n = int(math.floor(n_float)) + 1
     if n < 5:
         raise LogError(f"{label}: only {n} samples on a {rate:.3g} Hz time base; the log is too short")
     grid = np.arange(n) * dt
@@ -66,7 +82,6 @@ def build_flight_log(label: str, values: dict[str, np.ndarray], columns: dict[st
         ok = ~np.isnan(v)
         return np.interp(grid, t_s[ok], v[ok])
 
-    notes: list[str] = []
     raw = pd.DataFrame({"time_s": t_s})
     for k in values:
         if k != "time":
@@ -88,6 +103,26 @@ def build_flight_log(label: str, values: dict[str, np.ndarray], columns: dict[st
     return FlightLog(name=label, data=data, raw=raw, mapping=mapping, units={k: c.unit for k, c in columns.items()},
                      mapping_origin={k: c.origin for k, c in columns.items()}, rows_read=rows_read, rows_dropped=dropped,
                      notes=notes, source_rate_hz=source_rate, rate_hz=rate)
+
+
+def _time_base_rate(label: str, columns: dict[str, Column], t_s: np.ndarray, rate_hz: float | None,
+                    notes: list[str]) -> tuple[float, float]:
+    """The rate of the time base and the source's median row rate (3 digits) [Hz], within the limits above."""
+    step_s = float(np.median(np.diff(t_s)))
+    if not step_s * MAX_ROW_RATE_HZ >= 1.0:  # also catches a step so small that 1 / step is infinite
+        time_col = columns["time"]
+        raise LogError(f"{label}: column {time_col.source!r}: rows {step_s:.3g} s apart (median), faster than "
+                       f"{MAX_ROW_RATE_HZ:,.0f} Hz; no flight log is that fast: check the time column's unit "
+                       f"(read as {time_col.unit}; pass --units time=...)")
+    source_rate = float(f"{1.0 / step_s:.3g}")  # 3 digits: jittered stamps give 24.97 Hz
+    if rate_hz is not None:
+        if not 0 < rate_hz <= MAX_RATE_HZ:
+            raise ValueError(f"rate_hz: must lie in (0, {MAX_RATE_HZ:g}] Hz, got {rate_hz!r}")
+        return float(rate_hz), source_rate
+    if source_rate > MAX_RATE_HZ:
+        notes.append(f"rows at {source_rate:g} Hz resampled to {MAX_RATE_HZ:g} Hz, the highest rate of the time base")
+        return MAX_RATE_HZ, source_rate
+    return source_rate, source_rate
 
 
 def _derived_ground_speed(values: dict[str, np.ndarray], columns: dict[str, Column],

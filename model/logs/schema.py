@@ -21,6 +21,7 @@ import re
 from dataclasses import dataclass
 from typing import Mapping, NamedTuple
 
+from model.flight.input_bounds import listing, shown
 from model.logs.flight_log import LogError
 
 __all__ = [
@@ -182,8 +183,26 @@ numeric cell, a negative or over-100 % throttle, |pitch| > 90 deg, an empty or s
 file that is not CSV text are refused with a message naming the file, column and row. Blank lines,
 exact duplicate rows and rows outside the span every column covers are dropped and counted."""
 
-# a unit in brackets closing a header: "Altitude [ft]", "speed (km/h)"
-_BRACKET = re.compile(r"^(.*?)\s*[\[(]\s*([^\])]+?)\s*[\])]\s*$")
+
+def _bracket_unit(name: str) -> tuple[str, str] | None:
+    """``(base, unit)`` of a header closing with a unit in brackets (``"Altitude [ft]"`` -> ``("Altitude", "ft")``).
+
+    The unit is the text between the last bracket and the first opening bracket after any other
+    closing one; None when the name does not end in a bracket. A scan in linear time: the regular
+    expression it replaces backtracked for 22 s on a cell of ``(`` and 2,000 spaces.
+    """
+    s = name.rstrip()
+    if not s or s[-1] not in "])":
+        return None
+    body = s[:-1]
+    after = max(body.rfind("]"), body.rfind(")")) + 1
+    opens = [i for i in (body.find("[", after), body.find("(", after)) if i >= 0]
+    if not opens:
+        return None
+    base, unit = body[:min(opens)].rstrip(), body[min(opens) + 1:].strip()
+    if not unit or "\n" in base:
+        return None
+    return base, unit
 
 
 def _field_key(name: str, what: str) -> str:
@@ -193,7 +212,7 @@ def _field_key(name: str, what: str) -> str:
         return key
     if key in _BY_CANONICAL:
         return _BY_CANONICAL[key]
-    raise LogError(f"{what}: unknown field {key!r}; expected one of {', '.join(FIELDS)}")
+    raise LogError(f"{what}: unknown field {shown(key)}; expected one of {', '.join(FIELDS)}")
 
 
 def _parse_pairs(text: str | Mapping[str, str] | None, what: str) -> dict[str, str]:
@@ -208,7 +227,7 @@ def _parse_pairs(text: str | Mapping[str, str] | None, what: str) -> dict[str, s
             if not part.strip():
                 continue
             if "=" not in part:
-                raise LogError(f"{what}: expected FIELD=VALUE pairs separated by commas, got {part.strip()!r}")
+                raise LogError(f"{what}: expected FIELD=VALUE pairs separated by commas, got {shown(part.strip())}")
             k, v = part.split("=", 1)
             items.append((k, v))
     out: dict[str, str] = {}
@@ -241,7 +260,7 @@ def _canonical_unit(key: str, unit: str, what: str) -> str:
     for name in known:
         if syn == name or syn == name.lower():
             return name
-    raise LogError(f"{what}: unknown unit {unit!r} for {key}; expected one of {', '.join(known)}")
+    raise LogError(f"{what}: unknown unit {shown(unit)} for {key}; expected one of {', '.join(known)}")
 
 
 def parse_units(text: str | Mapping[str, str] | None) -> dict[str, str]:
@@ -290,20 +309,19 @@ def resolve_columns(label: str, header: list[str], columns: dict[str, str], unit
         by_norm.setdefault(_norm(h), h)
     resolved: dict[str, Column] = {}
     used: set[str] = set()
-    found = ", ".join(repr(h) for h in header)
+    found = listing(header)
     for key, col in columns.items():
         src = by_exact.get(col) or by_norm.get(_norm(col))
         if src is None:
-            raise LogError(f"{label}: --columns {key}={col}: no such column; found {found}")
-        m = _BRACKET.match(src)
-        unit = units.get(key) or (_canonical_unit(key, m.group(2), f"{label}: column {src!r}") if m and _unit_ok(key, m.group(2)) else None)
+            raise LogError(f"{label}: --columns {key}={shown(col)}: no such column; found {found}")
+        m = _bracket_unit(src)
+        unit = units.get(key) or (_canonical_unit(key, m[1], f"{label}: column {shown(src)}") if m and _unit_ok(key, m[1]) else None)
         resolved[key] = Column(src, unit or _default_unit(key, src), "explicit")
         used.add(src)
     for h in header:
         if h in used:
             continue
-        m = _BRACKET.match(h)
-        base, bunit = (m.group(1), m.group(2)) if m else (h, None)
+        base, bunit = _bracket_unit(h) or (h, None)
         hit = ALIASES.get(_norm(base)) or ALIASES.get(_norm(h))
         if hit is None:
             continue
@@ -312,7 +330,7 @@ def resolve_columns(label: str, header: list[str], columns: dict[str, str], unit
             continue
         origin = "alias"
         if bunit is not None and _unit_ok(key, bunit):
-            unit, origin = _canonical_unit(key, bunit, f"{label}: column {h!r}"), "header"
+            unit, origin = _canonical_unit(key, bunit, f"{label}: column {shown(h)}"), "header"
         if key in units:
             unit, origin = units[key], "explicit"
         resolved[key] = Column(h, unit, origin)

@@ -472,15 +472,22 @@ def plan(
     if not glide.exists:
         return result("unreachable", warnings=[f"The glide set has no stable steady glide for pitches in "
                                                f"[{gr[0]:.3f}, {gr[1]:.3f}] rad: no glide line to plan with."])
+    lift = params.wind.h_m_s
     if climb_lim.exists and goal_slope > climb_lim.slope:
+        limit = (f"the maximum steady climb slope {climb_lim.slope:.3f} (pitch {climb_lim.pitch_rad:.3f} rad at "
+                 f"throttle {thr_max:.2f})")
         return result("unreachable", warnings=[
-            f"Goal unreachable in 2D: it lies {goal_slope:.3f} (rise over run) above the start, steeper than the "
-            f"maximum steady climb slope {climb_lim.slope:.3f} (pitch {climb_lim.pitch_rad:.3f} rad at throttle "
-            f"{thr_max:.2f}). Spiral up in 3D or move the goal."])
+            f"Goal unreachable in 2D: the path to it rises {goal_slope:.3g} (rise over run), steeper than {limit}. "
+            "Spiral up in 3D or move the goal." if climb_lim.slope > 0 else
+            f"Goal unreachable in 2D: the path to it has the slope {goal_slope:.3g} (rise over run), above {limit}: "
+            f"in this downdraft ({lift:+g} m/s) even the steepest climb loses height. Move the goal."])
     if steep.exists and goal_slope < steep.slope:
+        limit = f"the steepest steady glide slope {steep.slope:.3f} (pitch {steep.pitch_rad:.3f} rad)"
         return result("unreachable", warnings=[
-            f"Goal unreachable in 2D: it lies {goal_slope:.3f} below the start, steeper than the steepest steady "
-            f"glide slope {steep.slope:.3f} (pitch {steep.pitch_rad:.3f} rad). Spiral down in 3D or move the goal."])
+            f"Goal unreachable in 2D: the path to it falls {-goal_slope:.3g} (drop over run), steeper than {limit}. "
+            "Spiral down in 3D or move the goal." if steep.slope < 0 else
+            f"Goal unreachable in 2D: the path to it has the slope {goal_slope:.3g} (rise over run), below {limit}: "
+            f"in this updraft ({lift:+g} m/s) every glide gains height faster. Move the goal."])
 
     prob = _problem(scenario, p_int, glide, integ)
     warnings: list[str] = []

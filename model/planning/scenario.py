@@ -14,7 +14,14 @@ import numpy as np
 from model.flight.params import Params, finite_float
 from model.flight.power import POWER_KINDS, PowerModel, make_power_model
 
-__all__ = ["Grid", "Scenario", "validate_scenario"]
+__all__ = ["Grid", "Scenario", "validate_scenario", "MAX_COORDINATE_M", "MAX_AIRSPEED_M_S"]
+
+#: Largest |x| or |altitude| of a start or goal [m]: 10,000 km; the planner's flat 2D world ends
+#: long before, and such numbers are slips (and unreadable in messages).
+MAX_COORDINATE_M = 1e7
+#: Fastest initial airspeed [m/s]: the bound of the airframe's top speed (a stooping peregrine
+#: reaches about 90 m/s).
+MAX_AIRSPEED_M_S = 150.0
 
 
 @dataclass(frozen=True)
@@ -97,9 +104,12 @@ def validate_scenario(s: Scenario, params: Params | None = None) -> Scenario:
         if len(pt) != 2:
             raise ValueError(f"{name}: expected (x, altitude), got {pt!r}")
         for v in pt:
-            finite_float(name, v)
+            if abs(finite_float(name, v)) > MAX_COORDINATE_M:
+                raise ValueError(f"{name}: coordinates within +-{MAX_COORDINATE_M:g} m, got {v:.6g}")
     if finite_float("airspeed_m_s", s.airspeed_m_s) <= 0:
         raise ValueError(f"airspeed_m_s: must be > 0, got {s.airspeed_m_s!r}")
+    if s.airspeed_m_s > MAX_AIRSPEED_M_S:
+        raise ValueError(f"airspeed_m_s: at most {MAX_AIRSPEED_M_S:g} m/s, got {s.airspeed_m_s:.6g}")
     if s.power not in POWER_KINDS:
         raise ValueError(f"power: expected one of {', '.join(POWER_KINDS)}, got {s.power!r}")
     finite_float("cubic_a2_W", s.cubic_a2_W)

@@ -29,6 +29,9 @@ from model.studies.common import (
 
 __all__ = ["MonteCarloStudy", "monte_carlo", "monte_carlo_from_fit"]
 
+#: Most draws of one study: each is a plan (tens of ms), so 10,000 take minutes.
+MAX_DRAWS = 10_000
+
 
 @dataclass
 class MonteCarloStudy:
@@ -210,7 +213,7 @@ def monte_carlo(
     covariance : array_like, shape (k, k)
         Their covariance (standard errors squared on the diagonal); symmetric positive semi-definite.
     n_samples : int
-        Draws, >= 1.
+        Draws, 1 to :data:`MAX_DRAWS`.
     seed : int
         Seed of the random generator (reproducible draws).
     powers, integrator, workers, progress
@@ -223,7 +226,9 @@ def monte_carlo(
     t0 = time.perf_counter()
     scenario, params, powers, workers = check_study_inputs(scenario, params, powers, workers)
     names, mu, cov = _check_distribution(mode, names, mean, covariance)
-    n_samples, seed = check_int("n_samples", n_samples, 1), check_int("seed", seed)
+    n_samples, seed = check_int("n_samples", n_samples, 1), check_int("seed", seed, 0)
+    if n_samples > MAX_DRAWS:
+        raise ValueError(f"n_samples: at most {MAX_DRAWS:,} draws, got {n_samples:,}")
 
     base_params = validate_params(_with_values(params, mode, names, mu))
     samples, sample_params = _draw(params, mode, names, mu, cov, n_samples, seed)
