@@ -30,3 +30,13 @@ def cli(capsys):
         return code, out, err
 
     return run
+
+
+@pytest.fixture(scope="session")
+def limited_robird():
+    """``robird`` cases in a worker with memory and CPU limits (see ``limited_run.py``)."""
+    from limited_run import LimitedRobird
+
+    runner = LimitedRobird()
+    yield runner
+    runner.close()

@@ -99,3 +99,65 @@ def test_python_dash_m_model_runs():
     assert json.loads(r.stdout)["kind"] == "climb-glide"
     r = subprocess.run([sys.executable, "-m", "model", "plan", "--speed", "0"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 1 and "Traceback" not in r.stderr
+
+
+# --------------------------------------------------------------------------------------------------
+# hardening (issue 9)
+
+
+@pytest.mark.parametrize("argv", [["plan", "--goal", "300", "-1e6"], ["plan", "--start", "-1E2", "20"],
+                                  ["plan", "--wind", "-3", "-.5"], ["plan", "--goal", "-300", "-50"]])
+def test_negative_numbers_with_exponents_are_values(cli, argv):
+    code, out, err = cli(*argv, "--pitches", "3", "--thrusts", "2", "--no-refine")
+    assert code in (0, 3) and not err, err  # planned (3: unreachable), not "expected 2 arguments"
+    assert "Plan from A=" in out
+
+
+def test_goal_a_million_metres_below_is_unreachable_by_its_fall(cli):
+    code, out, _ = cli("plan", "--goal", "300", "-1e6", "--no-refine")
+    assert code == 3 and "falls" in out and "steepest steady glide slope" in out
+
+
+def test_an_updraft_stronger_than_the_sink_is_named_not_a_goal_below(cli):
+    # every glide rises in a 50 m/s updraft: the goal, 30 m above the start, is below every glide path
+    code, out, err = cli("plan", "--wind", "0", "50", "--no-refine")
+    assert code == 3 and not err
+    assert "below the start" not in out and "inf" not in out
+    assert "updraft" in out and "rises in this lift" in out
+    code, out, _ = cli("plan", "--wind", "0", "-50", "--goal", "300", "100", "--no-refine")
+    assert "below the start" not in out and "inf" not in out
+
+
+def test_simulate_samples_are_bounded(cli):
+    code, _, err = cli("simulate", "--mode", "glide", "--pitch", "0", "--speed", "12", "--duration", "2",
+                       "--samples", "100000000")
+    assert code == 1 and len(err.strip().splitlines()) == 1 and "n_samples" in err and "100,000" in err
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["params", "--params", "/dev/zero"], "/dev/zero"),
+    (["inspect", "/dev/zero"], "zero"),
+    (["plan", "--preset", "x" * 100000], "preset"),
+    (["plan", "--speed", "1e300"], "airspeed_m_s"),
+    (["plan", "--wind", "0", "1e300"], "wind.h_m_s"),
+    (["plan", "--goal", "1e300", "0"], "goal_m"),
+])
+def test_bad_inputs_are_one_short_line_in_a_limited_process(limited_robird, argv, needle):
+    from limited_run import check_refusal_or_success
+
+    o = limited_robird.run(*argv)
+    assert o.code == 1, o
+    check_refusal_or_success(o, [needle], argv)
+
+
+def test_a_real_process_exits_with_one_line_and_no_signal(tmp_path):
+    # the worker runs main() in-process; this is the same through a fresh interpreter
+    from limited_run import _limit
+
+    p = tmp_path / "tiny_steps.csv"
+    p.write_text("time_s,ground_speed_m_s,altitude_m,pitch_rad,throttle\n"
+                 + "".join(f"{t!r},10,50,0.02,0.5\n" for t in (0, 1e-7, 2e-7, 3e-7, 0.2)))
+    r = subprocess.run([sys.executable, "-m", "model", "inspect", str(p)], capture_output=True, text=True,
+                       timeout=120, preexec_fn=_limit)
+    assert r.returncode == 1, r.stderr  # once a segfault (-11) after 13 s and 2 GB
+    assert len(r.stderr.strip().splitlines()) == 1 and "tiny_steps.csv" in r.stderr

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 import types
@@ -330,3 +331,112 @@ def test_initial_condition_averages_the_first_samples(tmp_path):
     # capped at a tenth of the segment
     short = log.segments(SegmentOptions(trim_s=0.0, n_initial=1000))[0]
     assert short.vx0_m_s == pytest.approx(10.1)
+
+
+# --------------------------------------------------------------------------------------------------
+# hardening (issue 9): each input that once crashed, froze or flooded, refused in bounded time and memory
+
+
+def _log_with_steps(tmp_path, name, times):
+    return _write(tmp_path, [f"{t!r},10,{50 - i * 0.1:.2f},0.02,0" for i, t in enumerate(times)], name=name)
+
+
+@pytest.mark.parametrize("step_s", [1e-320, 1e-12, 1e-9, 1e-7])
+def test_rows_faster_than_any_log_are_refused_naming_the_time_unit(tmp_path, limited_robird, step_s):
+    # five tiny steps set the median (the rate) and one long one the span: once an OverflowError,
+    # a 7 TiB allocation, 23 GB of memory or a segfault in the smoothing filter
+    p = _log_with_steps(tmp_path, "tiny_steps.csv", [0, step_s, 2 * step_s, 3 * step_s, 4 * step_s, 0.5, 1.0])
+    o = limited_robird.run("inspect", str(p))
+    assert o.crash is None and o.code == 1, o
+    assert "tiny_steps.csv" in o.stderr and "faster than" in o.stderr and "--units time" in o.stderr
+    with pytest.raises(LogError, match="check the time column's unit"):
+        load_log(p)
+
+
+def test_a_fast_source_is_resampled_at_the_highest_rate_of_the_time_base(tmp_path):
+    from model.logs.resample import MAX_RATE_HZ
+
+    t = np.arange(4001) / 4000.0  # 4 kHz rows for 1 s, altitude falling 1 m/s
+    log = load_log(_write(tmp_path, [f"{ti:.6f},10,{50 - ti:.6f},0.02,0" for ti in t]))
+    assert log.source_rate_hz == 4000.0 and log.rate_hz == MAX_RATE_HZ
+    assert np.allclose(np.diff(log.data["time_s"]), 1.0 / MAX_RATE_HZ)
+    assert np.allclose(log.data["altitude_m"], 50 - log.data["time_s"], atol=1e-6)
+    assert any("resampled" in n for n in log.notes)
+    with pytest.raises(ValueError, match="rate_hz"):
+        load_log(_write(tmp_path, _rows(10)), rate_hz=MAX_RATE_HZ * 2)
+
+
+def test_a_time_base_longer_than_the_limit_is_refused(tmp_path):
+    from model.logs.resample import MAX_SAMPLES
+
+    # 1 ms steps for the rate and a long gap allowed by max_gap_s: the span asks for 10^9 samples
+    p = _log_with_steps(tmp_path, "long.csv", [0, 1e-3, 2e-3, 3e-3, 4e-3, 5e5, 1e6])
+    msg = _err(p, "over the limit", max_gap_s=1e6)
+    assert "long.csv" in msg and f"{MAX_SAMPLES:,}" in msg and "--rate" in msg
+
+
+def test_a_header_unit_in_brackets_is_found_in_linear_time(tmp_path, limited_robird):
+    from model.logs.schema import _bracket_unit
+
+    assert _bracket_unit("Altitude [ft]") == ("Altitude", "ft")
+    assert _bracket_unit("speed ( km/h )") == ("speed", "km/h")
+    assert _bracket_unit("a (b) (c)") == ("a (b)", "c")
+    assert _bracket_unit("plain") is None and _bracket_unit("x ()") is None
+    # "(", 20,000 spaces and "x": the regular expression this replaced took 22 s at 2,000 spaces
+    p = _write(tmp_path, [r + ",1" for r in _rows(10)], name="spaces.csv", header=HEADER + ",(" + " " * 20000 + "x")
+    o = limited_robird.run("inspect", str(p), timeout_s=20)
+    assert o.crash is None and o.code == 0, o
+
+
+def test_thirty_thousand_columns_are_checked_and_listed_briefly(tmp_path, limited_robird):
+    # 15,000 names, each twice ("c7 " and "c7" are one name once stripped): the duplicate check
+    # once counted every name against all others, 26 s for 30,000 columns
+    n = 15000
+    p = tmp_path / "wide.csv"
+    p.write_text(",".join(f"c{i} ,c{i}" for i in range(n)) + "\n" + ",".join("1" for _ in range(2 * n)) + "\n")
+    o = limited_robird.run("inspect", str(p), timeout_s=20)
+    assert o.crash is None and o.code == 1, o
+    line, = o.stderr.splitlines()
+    assert "wide.csv" in line and "more than once" in line and f"(and {n - 12} more)" in line
+    assert len(line) < 400
+    header = ",".join(f"c{i}" for i in range(2 * n))
+    p.write_text(header + "\n" + ",".join("1" for _ in range(2 * n)) + "\n")
+    line, = limited_robird.run("inspect", str(p), timeout_s=20).stderr.splitlines()
+    assert "missing required column" in line and f"(and {2 * n - 12} more)" in line and len(line) < 400
+
+
+def test_messages_quote_a_huge_cell_or_many_names_briefly(tmp_path):
+    lines = _rows(10)
+    lines[3] = lines[3].replace(",10.0,", "," + "x" * 5_000_000 + ",")
+    msg = _err(_write(tmp_path, lines, name="cell.csv"), "not a number")
+    assert "cell.csv" in msg and "5000000 characters" in msg and len(msg) < 300
+    many = ",".join(f"unknown{i}" for i in range(20000))
+    msg = _err(_write(tmp_path, ["1," * 19999 + "1"], name="many.csv", header=many), "missing required")
+    assert "many.csv" in msg and "(and 19988 more)" in msg and len(msg) < 400
+
+
+def test_devices_and_pipes_are_read_within_the_limit(tmp_path, limited_robird):
+    # st_size is 0 for a device: the size check alone let /dev/zero fill the memory
+    o = limited_robird.run("inspect", "/dev/zero")
+    assert o.crash is None and o.code == 1 and "zero" in o.stderr and "limit" in o.stderr, o
+    assert "limit" in _err("/dev/zero", "over the limit|more than", max_bytes=1000)
+    _err("/dev/null", "empty file")
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)
+    writer = subprocess.Popen(["sh", "-c", f"yes 0.1,10,50,0,0 > {fifo}"])
+    try:
+        _err(fifo, "more than", max_bytes=100_000)
+    finally:
+        writer.kill()
+        writer.wait()
+
+
+def test_segment_options_bound_the_smoothing_cost():
+    from model.logs.flight_log import MAX_POLYORDER, MAX_SMOOTH_S
+
+    with pytest.raises(ValueError, match="smooth_s"):
+        SegmentOptions(smooth_s=MAX_SMOOTH_S * 10)
+    with pytest.raises(ValueError, match="polyorder"):
+        SegmentOptions(polyorder=MAX_POLYORDER + 1)
+    with pytest.raises(ValueError, match="n_initial"):
+        SegmentOptions(n_initial=math.inf)

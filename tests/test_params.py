@@ -127,3 +127,117 @@ def test_bad_envelopes_are_named(bad, message):
     d["envelope"] = bad
     with pytest.raises(ValueError, match=re.escape(message)):
         params_from_dict(d, source="f.json")
+
+
+# --------------------------------------------------------------------------------------------------
+# hardening (issue 9): plausible bounds, and files that once crashed or flooded
+
+
+def _file(tmp_path, text, name="p.json"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def _seed_text(**raw):
+    """The seed's params JSON with some values replaced by raw JSON text (``mass_kg="1e400"``)."""
+    d = params_to_dict(Params())
+    for key, text in raw.items():
+        section = next(s for s in d if key in d[s])
+        d[section][key] = f"@@{key}@@"
+    out = json.dumps(d)
+    for key, text in raw.items():
+        out = out.replace(f'"@@{key}@@"', text)
+    return out
+
+
+@pytest.mark.parametrize("raw", ["1" + "0" * 400, "9" * 5000, "-" + "9" * 4400])
+def test_integers_beyond_any_float_are_refused_naming_the_file(tmp_path, raw):
+    with pytest.raises(ValueError, match=r"big\.json: airframe\.mass_kg: must be finite"):
+        load_params(_file(tmp_path, _seed_text(mass_kg=raw), "big.json"))
+    d = params_to_dict(Params())
+    d["airframe"]["mass_kg"] = int(raw[:300])  # a Python int from code: no OverflowError either
+    with pytest.raises(ValueError, match="mass_kg"):
+        params_from_dict(d, source="code")
+
+
+def test_deep_nesting_and_huge_strings_are_refused_briefly(tmp_path):
+    with pytest.raises(ValueError, match=r"deep\.json.*nested too deeply"):
+        load_params(_file(tmp_path, _seed_text(mass_kg="[" * 1000 + "]" * 1000), "deep.json"))
+    with pytest.raises(ValueError, match=r"huge\.json.*limit"):
+        load_params(_file(tmp_path, _seed_text(mass_kg='"' + "x" * 5_000_000 + '"'), "huge.json"))
+    with pytest.raises(ValueError, match=r"long\.json.*expected a number") as ei:
+        load_params(_file(tmp_path, _seed_text(mass_kg='"' + "x" * 500_000 + '"'), "long.json"))
+    assert len(str(ei.value)) < 200 and "500000 characters" in str(ei.value)
+    d = params_to_dict(Params())
+    d["glide"].update({f"k{i}": 1 for i in range(20000)})
+    with pytest.raises(ValueError, match=r"\(and 19988 more\)") as ei:
+        params_from_dict(d, source="f.json")
+    assert len(str(ei.value)) < 300
+
+
+def test_a_device_is_read_within_the_limit():
+    with pytest.raises(ValueError, match=r"/dev/zero: more than .* bytes"):
+        load_params("/dev/zero")
+    with pytest.raises(ValueError, match=r"/dev/null: not valid JSON"):
+        load_params("/dev/null")
+
+
+@pytest.mark.parametrize("where", ["glide.CdL", "climb.Cd1", "climb.CL2", "climb.Cd2"])
+def test_absurd_coefficients_are_refused(tmp_path, where):
+    # 1e300 in these made a plan run for minutes (climb.Cd2: 7.5 GB, then a MemoryError)
+    mode, name = where.split(".")
+    d = params_to_dict(Params())
+    d[mode][name] = 1e300
+    with pytest.raises(ValueError, match=rf"x\.json: {where}: 1e\+300 is outside the plausible range"):
+        params_from_dict(d, source="x.json")
+    with pytest.raises(ValueError, match=where):
+        validate_params(Params().with_aero(mode, dataclasses.replace(Params().aero(mode), **{name: 1e300})))
+
+
+def test_the_bounds_hold_every_preset_and_refuse_just_beyond():
+    from model.flight.params import BOUNDS
+
+    for name in preset_names():
+        validate_params(get_preset(name))
+    base = Params()
+    for section, table in BOUNDS.items():
+        for name, (lo, hi) in table.items():
+            for mode in (("glide", "climb") if section == "aero" else (section,)):
+                obj = getattr(base, mode)
+                for beyond in (lo - 1e-6 * max(1.0, abs(lo)), hi + 1e-6 * max(1.0, abs(hi))):
+                    bad = dataclasses.replace(base, **{mode: dataclasses.replace(obj, **{name: beyond})})
+                    with pytest.raises(ValueError, match=rf"{mode}\.{name}"):
+                        validate_params(bad)
+
+
+def test_wing_loading_and_thrust_over_weight_are_bounded():
+    light = dataclasses.replace(Params().airframe, mass_kg=0.001, area_m2=2.0)  # 0.5 g/m^2: a kite of paper
+    with pytest.raises(ValueError, match="wing loading"):
+        validate_params(dataclasses.replace(Params(), airframe=light))
+    tiny = dataclasses.replace(Params().airframe, mass_kg=0.01, area_m2=0.005)  # 2 kg/m^2, weight 0.098 N
+    rocket = Params(airframe=tiny, climb=dataclasses.replace(Params().climb, F_N=5.0))
+    with pytest.raises(ValueError, match="thrust over weight"):
+        validate_params(rocket)
+    d = params_to_dict(rocket)
+    with pytest.raises(ValueError, match=r"r\.json: climb\.F_N: thrust over weight"):
+        params_from_dict(d, source="r.json")
+
+
+def test_plans_at_the_corners_of_the_bounds_end_within_the_limits(tmp_path, limited_robird):
+    # the slowest corners of a search of 300 random corners (each under 4 s here, at most 0.5 GB)
+    from model.flight.params import Airframe, AeroCoefficients, Wind
+
+    corners = [
+        Params(airframe=Airframe(25.0, 2.0, 2.0), glide=AeroCoefficients(5.0, 50.0, -5.0, -10.7, 1000.0, 500.0),
+               climb=AeroCoefficients(5.0, -50.0, -2.75, -50.0, 289.0, 0.0), wind=Wind(0.0, -50.0)),
+        Params(airframe=Airframe(12.3, 2.0, 1.28), glide=AeroCoefficients(0.93, -50.0, 5.0, -50.0, 1000.0, 0.0),
+               climb=AeroCoefficients(-5.0, 50.0, 5.0, 50.0, 0.0, 0.0)),
+        Params(airframe=Airframe(0.001, 0.0001, 2.0), glide=AeroCoefficients(1.86, 50.0, 5.0, 50.0, 791.0, 300.0),
+               climb=AeroCoefficients(5.0, -50.0, 5.0, -30.9, 0.0, 0.0)),
+    ]
+    for i, p in enumerate(corners):
+        path = tmp_path / f"corner{i}.json"
+        dump_params(validate_params(p), path)
+        o = limited_robird.run("plan", "--params", str(path), "--json")
+        assert o.crash is None and o.code in (0, 3), o

@@ -188,3 +188,17 @@ def test_to_dict_has_the_issue_keys(default_plan):
 def test_bad_scenarios_are_named(scenario, name):
     with pytest.raises(ValueError, match=name):
         plan(scenario)
+
+
+def test_unreachable_messages_in_strong_vertical_wind_say_which_way_the_air_moves():
+    # issue 9: in a 50 m/s updraft the goal above the start was said to "lie below the start"
+    from model.flight.presets import get_preset
+
+    up = plan(Scenario(), dataclasses.replace(Params(), wind=Wind(0.0, 50.0)), refine=False)
+    assert up.kind == "unreachable" and up.steepest_glide.slope > 0 < up.goal_slope  # every glide rises
+    assert "below the start" not in up.warnings[0] and "updraft" in up.warnings[0]
+    assert f"{up.steepest_glide.slope:.3f}" in up.warnings[0]
+    down = plan(Scenario(goal_m=(300.0, 25.0)), dataclasses.replace(get_preset("calibrated"), wind=Wind(0.0, -8.0)),
+                refine=False)
+    assert down.kind == "unreachable" and down.max_climb.slope < 0 < down.goal_slope  # every climb sinks
+    assert "downdraft" in down.warnings[0] and f"{down.max_climb.slope:.3f}" in down.warnings[0]

@@ -19,6 +19,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Callable
 
+from model.flight.input_bounds import shown
 from model.flight.params import SEED_2018_CLIMB, SEED_2018_GLIDE, AeroCoefficients, Params
 
 __all__ = [
@@ -88,7 +89,7 @@ def get_preset(name: str) -> Params:
         try:
             builder = _BUILDERS[name]
         except (KeyError, TypeError):
-            raise ValueError(f"preset: unknown name {name!r}; known presets: {', '.join(sorted(_BUILDERS))}") from None
+            raise ValueError(f"preset: unknown name {shown(name)}; known presets: {', '.join(sorted(_BUILDERS))}") from None
         _BUILT[name] = builder()
     return _BUILT[name]
 

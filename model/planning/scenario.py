@@ -134,8 +134,9 @@ def validate_scenario(s: Scenario, params: Params | None = None) -> Scenario:
         raise ValueError(f"grid.thrust_range: low {tlo} is above high {thi}")
     if not (0.0 <= tlo and thi <= 1.0):
         raise ValueError(f"grid.thrust_range: throttle must lie within [0, 1], got ({tlo}, {thi})")
-    if (g.n_pitch > 1 and plo == phi) or (g.n_thrust > 1 and tlo == thi):
-        raise ValueError("grid: a range with several points must have low < high")
+    for name, n, lo, hi in (("pitch_range_rad", g.n_pitch, plo, phi), ("thrust_range", g.n_thrust, tlo, thi)):
+        if n > 1 and lo == hi:
+            raise ValueError(f"grid.{name}: a range with several points must have low < high, got ({lo}, {hi})")
     glo, ghi = (finite_float("glide_pitch_range_rad", v) for v in s.glide_pitch_range_rad)
     if not (-math.pi / 2 < glo < ghi < math.pi / 2):
         raise ValueError(f"glide_pitch_range_rad: need -pi/2 < low < high < pi/2, got ({glo}, {ghi})")
