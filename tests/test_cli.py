@@ -128,10 +128,11 @@ def test_an_updraft_stronger_than_the_sink_is_named_not_a_goal_below(cli):
     assert "below the start" not in out and "inf" not in out
 
 
-def test_simulate_samples_are_bounded(cli):
-    code, _, err = cli("simulate", "--mode", "glide", "--pitch", "0", "--speed", "12", "--duration", "2",
-                       "--samples", "100000000")
-    assert code == 1 and len(err.strip().splitlines()) == 1 and "n_samples" in err and "100,000" in err
+def test_simulate_samples_are_bounded(limited_robird):
+    o = limited_robird.run("simulate", "--mode", "glide", "--pitch", "0", "--speed", "12", "--duration", "2",
+                           "--samples", "100000000")  # once 21 GB
+    assert o.crash is None and o.code == 1, o
+    assert len(o.stderr.strip().splitlines()) == 1 and "n_samples" in o.stderr and "100,000" in o.stderr
 
 
 @pytest.mark.parametrize("argv, needle", [

@@ -366,13 +366,14 @@ def test_a_fast_source_is_resampled_at_the_highest_rate_of_the_time_base(tmp_pat
         load_log(_write(tmp_path, _rows(10)), rate_hz=MAX_RATE_HZ * 2)
 
 
-def test_a_time_base_longer_than_the_limit_is_refused(tmp_path):
+def test_a_time_base_longer_than_the_limit_is_refused(tmp_path, limited_robird):
     from model.logs.resample import MAX_SAMPLES
 
-    # 1 ms steps for the rate and a long gap allowed by max_gap_s: the span asks for 10^9 samples
+    # 1 ms steps for the rate and a long gap allowed by --max-gap: the span asks for 10^9 samples
     p = _log_with_steps(tmp_path, "long.csv", [0, 1e-3, 2e-3, 3e-3, 4e-3, 5e5, 1e6])
-    msg = _err(p, "over the limit", max_gap_s=1e6)
-    assert "long.csv" in msg and f"{MAX_SAMPLES:,}" in msg and "--rate" in msg
+    o = limited_robird.run("inspect", str(p), "--max-gap", "1e6")
+    assert o.crash is None and o.code == 1, o
+    assert "long.csv" in o.stderr and f"{MAX_SAMPLES:,}" in o.stderr and "--rate" in o.stderr
 
 
 def test_a_header_unit_in_brackets_is_found_in_linear_time(tmp_path, limited_robird):
@@ -416,16 +417,17 @@ def test_messages_quote_a_huge_cell_or_many_names_briefly(tmp_path):
 
 
 def test_devices_and_pipes_are_read_within_the_limit(tmp_path, limited_robird):
-    # st_size is 0 for a device: the size check alone let /dev/zero fill the memory
+    # st_size is 0 for a device or a pipe: the size check alone let /dev/zero fill the memory
+    # (in the limited worker: a regression must not take the test run down with it)
     o = limited_robird.run("inspect", "/dev/zero")
     assert o.crash is None and o.code == 1 and "zero" in o.stderr and "limit" in o.stderr, o
-    assert "limit" in _err("/dev/zero", "over the limit|more than", max_bytes=1000)
     _err("/dev/null", "empty file")
     fifo = tmp_path / "pipe.csv"
     os.mkfifo(fifo)
     writer = subprocess.Popen(["sh", "-c", f"yes 0.1,10,50,0,0 > {fifo}"])
     try:
-        _err(fifo, "more than", max_bytes=100_000)
+        o = limited_robird.run("inspect", str(fifo))
+        assert o.crash is None and o.code == 1 and "pipe.csv" in o.stderr and "limit" in o.stderr, o
     finally:
         writer.kill()
         writer.wait()

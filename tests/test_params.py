@@ -176,9 +176,9 @@ def test_deep_nesting_and_huge_strings_are_refused_briefly(tmp_path):
     assert len(str(ei.value)) < 300
 
 
-def test_a_device_is_read_within_the_limit():
-    with pytest.raises(ValueError, match=r"/dev/zero: more than .* bytes"):
-        load_params("/dev/zero")
+def test_a_device_is_read_within_the_limit(limited_robird):
+    o = limited_robird.run("params", "--params", "/dev/zero")  # limited: a regression reads without end
+    assert o.crash is None and o.code == 1 and "/dev/zero: more than" in o.stderr, o
     with pytest.raises(ValueError, match=r"/dev/null: not valid JSON"):
         load_params("/dev/null")
 

@@ -202,3 +202,12 @@ def test_unreachable_messages_in_strong_vertical_wind_say_which_way_the_air_move
                 refine=False)
     assert down.kind == "unreachable" and down.max_climb.slope < 0 < down.goal_slope  # every climb sinks
     assert "downdraft" in down.warnings[0] and f"{down.max_climb.slope:.3f}" in down.warnings[0]
+
+
+def test_a_grid_is_bounded_in_candidates_not_only_per_axis():
+    # issue 9: 400 x 400 candidates took 70 s and 3.4 GB
+    from model.planning.scenario import MAX_GRID_CANDIDATES, validate_scenario
+
+    with pytest.raises(ValueError, match="n_pitch x n_thrust"):
+        validate_scenario(Scenario(grid=Grid(n_pitch=400, n_thrust=400)))
+    validate_scenario(Scenario(grid=Grid(n_pitch=400, n_thrust=MAX_GRID_CANDIDATES // 400)))

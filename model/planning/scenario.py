@@ -14,11 +14,15 @@ import numpy as np
 from model.flight.params import Params, finite_float
 from model.flight.power import POWER_KINDS, PowerModel, make_power_model
 
-__all__ = ["Grid", "Scenario", "validate_scenario", "MAX_COORDINATE_M", "MAX_AIRSPEED_M_S"]
+__all__ = ["Grid", "Scenario", "validate_scenario", "MAX_COORDINATE_M", "MAX_AIRSPEED_M_S", "MAX_GRID_CANDIDATES"]
 
 #: Largest |x| or |altitude| of a start or goal [m]: 10,000 km; the planner's flat 2D world ends
 #: long before, and such numbers are slips (and unreadable in messages).
 MAX_COORDINATE_M = 1e7
+#: Most climb candidates of a grid, n_pitch x n_thrust: a 100 x 100 grid plans in about 5 s and
+#: 0.4 GB here (the integrator keeps each run's steps for its dense output); 400 x 400 took 70 s and
+#: 3.4 GB. The refinement resolves the optimum far finer than any grid.
+MAX_GRID_CANDIDATES = 10_000
 #: Fastest initial airspeed [m/s]: the bound of the airframe's top speed (a stooping peregrine
 #: reaches about 90 m/s).
 MAX_AIRSPEED_M_S = 150.0
@@ -31,11 +35,11 @@ class Grid:
     Attributes
     ----------
     n_pitch : int
-        Number of pitches, >= 1.
+        Number of pitches, 1 to 400; n_pitch x n_thrust at most :data:`MAX_GRID_CANDIDATES`.
     pitch_range_rad : (float, float)
         Lowest and highest climb pitch [rad]; also the range of the maximum climb slope.
     n_thrust : int
-        Number of throttles, >= 1.
+        Number of throttles, 1 to 400.
     thrust_range : (float, float)
         Lowest and highest throttle in [0, 1] [-]; the highest sets the maximum climb slope.
     """
@@ -124,6 +128,9 @@ def validate_scenario(s: Scenario, params: Params | None = None) -> Scenario:
             raise ValueError(f"grid.{name}: must be an integer >= 1, got {n!r}")
         if n > 400:
             raise ValueError(f"grid.{name}: at most 400, got {n!r}")
+    if g.n_pitch * g.n_thrust > MAX_GRID_CANDIDATES:
+        raise ValueError(f"grid: at most {MAX_GRID_CANDIDATES:,} candidates (n_pitch x n_thrust), got "
+                         f"{g.n_pitch} x {g.n_thrust} = {g.n_pitch * g.n_thrust:,}")
     plo, phi = (finite_float("grid.pitch_range_rad", v) for v in g.pitch_range_rad)
     tlo, thi = (finite_float("grid.thrust_range", v) for v in g.thrust_range)
     if plo > phi:
