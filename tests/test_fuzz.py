@@ -166,6 +166,21 @@ def test_any_log_file_is_read_or_refused_in_one_line(limited_robird, workdir, co
     check_refusal_or_success(o, ["fuzz_log.csv"] + names, (content[:200], argv))
 
 
+_SAMPLE_LOG = os.path.join(os.path.dirname(__file__), os.pardir, "sample_logs", "synthetic_climb_calm.csv")
+_EXTREME_TEXT = st.sampled_from(["1e308", "5e-324", "0", "1e30", "0.999999", "1" + "0" * 30])
+
+
+@_settings(150)
+@given(options=st.lists(st.sampled_from(sorted(k for k in _LOG_OPTIONS if k not in ("--units", "--columns"))),
+                        min_size=1, max_size=3, unique=True),
+       values=st.lists(st.one_of(_EXTREME_TEXT, _EXTREME_TEXT, _NUMBER_TEXT), min_size=3, max_size=3))
+def test_any_log_option_on_a_good_log_is_used_or_refused_in_one_line(limited_robird, options, values):
+    argv = [a for flag, v in zip(options, values) for a in (flag, v)]
+    names = [n for flag in options for n in _LOG_OPTIONS[flag]]
+    o = limited_robird.run("inspect", os.path.abspath(_SAMPLE_LOG), *argv)
+    check_refusal_or_success(o, names, argv)
+
+
 # --------------------------------------------------------------------------------------------------
 # parameter files
 

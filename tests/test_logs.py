@@ -442,3 +442,10 @@ def test_segment_options_bound_the_smoothing_cost():
         SegmentOptions(polyorder=MAX_POLYORDER + 1)
     with pytest.raises(ValueError, match="n_initial"):
         SegmentOptions(n_initial=math.inf)
+
+
+def test_a_trim_longer_than_the_log_leaves_no_segment(tmp_path):
+    # issue 9 fuzzing: --trim 1e308 overflowed converting the trim to samples
+    log = _flight(tmp_path)
+    segs, skipped = log.split(SegmentOptions(trim_s=1e308))
+    assert segs == [] and len(skipped) == 2 and all("trimming" in s.reason for s in skipped)

@@ -295,7 +295,7 @@ def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list
     skipped: list[SkippedSegment] = []
     for i0, i1 in zip(starts, ends):
         mode = "climb" if climbing[i0] else "glide"
-        n_trim = int(round(options.trim_s / dt))
+        n_trim = int(round(min(options.trim_s / dt, float(t.size))))  # a trim longer than the log: no segment
         j0, j1 = i0 + n_trim, i1 - n_trim
         if j1 - j0 < 2 or (t[j1 - 1] - t[j0]) < options.min_segment_s:
             skipped.append(SkippedSegment(mode, float(t[i0]), float(t[i1 - 1]),

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
+from model.flight.input_bounds import shown
 from model.flight.params import COEFFICIENT_NAMES, Params, finite_float, validate_params
 from model.flight.power import POWER_KINDS
 from model.planning.scenario import Scenario
@@ -55,11 +56,11 @@ def all_coefficients() -> tuple[tuple[str, str], ...]:
 def parse_coefficient(spec: str) -> tuple[str, str]:
     """'climb.CL1' (or 'climb:CL1') to ('climb', 'CL1'); ValueError naming ``coefficient`` otherwise."""
     if not isinstance(spec, str):
-        raise ValueError(f"coefficient: expected MODE.NAME such as climb.CL1, got {spec!r}")
+        raise ValueError(f"coefficient: expected MODE.NAME such as climb.CL1, got {shown(spec)}")
     parts = spec.replace(":", ".").split(".")
     if len(parts) != 2 or parts[0] not in ("glide", "climb") or parts[1] not in COEFFICIENT_NAMES:
         raise ValueError(f"coefficient: expected MODE.NAME with MODE glide or climb and NAME one of "
-                         f"{', '.join(COEFFICIENT_NAMES)} (e.g. climb.CL1), got {spec!r}")
+                         f"{', '.join(COEFFICIENT_NAMES)} (e.g. climb.CL1), got {shown(spec)}")
     return parts[0], parts[1]
 
 
@@ -265,7 +266,7 @@ def _variants(params: Params, coefficients: Sequence[tuple[str, str] | str],
     coefs = [parse_coefficient(c) if isinstance(c, str) else tuple(c) for c in coefficients]
     for c in coefs:
         if len(c) != 2:
-            raise ValueError(f"coefficients: expected (mode, name) pairs, got {c!r}")
+            raise ValueError(f"coefficients: expected (mode, name) pairs, got {shown(c)}")
         parse_coefficient(f"{c[0]}.{c[1]}")
     changes = [finite_float("changes_pct", pct) for pct in changes_pct]
     variants = [CoefficientChange(m, n, pct) for (m, n) in dict.fromkeys(coefs) for pct in dict.fromkeys(changes)]
