@@ -22,7 +22,7 @@ import numpy as np
 from model.flight.dynamics import ModeConstants, ground_velocity, jacobian_uw, mode_constants
 from model.flight.params import Params
 
-__all__ = ["SteadyState", "equilibria", "solve_equilibrium", "steady_state", "SlopeOptimum", "best_glide", "steepest_glide", "best_climb"]
+__all__ = ["SteadyState", "equilibria", "all_equilibria", "solve_equilibrium", "steady_state", "SlopeOptimum", "best_glide", "steepest_glide", "best_climb"]
 
 
 
@@ -57,11 +57,11 @@ class SteadyState:
         return np.hypot(self.u_b, self.w_b)
 
 
-def equilibria(c: ModeConstants, n_scan: int = 801) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Equilibrium (alpha, u_b, w_b, stable) of each candidate of ``c``; NaN where none exists.
+def _all_roots(c: ModeConstants, n_scan: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every equilibrium of every candidate: (candidate index, alpha, u_b, w_b, stable), each shape (R,).
 
-    Works on the k-scaled constants of :class:`~model.flight.dynamics.ModeConstants`, so any batch
-    (sensitivity variants, fitted sets) can be solved at once.
+    Roots are bracketed by a scan over alpha in (-pi/2, min(1, stall)) and bisected; a root lying on a
+    scan node is bracketed twice and kept once.
     """
     n = c.size
     alpha = np.linspace(-np.pi / 2 + 1e-3, 1.0, n_scan)[:, None] * np.ones((1, n))
@@ -79,32 +79,53 @@ def equilibria(c: ModeConstants, n_scan: int = 801) -> tuple[np.ndarray, np.ndar
 
     r = residual(alpha, c)  # (n_scan, N)
     sign_change = (np.sign(r[:-1]) * np.sign(r[1:]) <= 0) & (alpha[1:] > alpha[:-1])
+    ri, ci = np.nonzero(sign_change)
+    empty = np.zeros(0)
+    if not ri.size:
+        return np.zeros(0, dtype=int), empty, empty, empty, np.zeros(0, dtype=bool)
+    lo = alpha[ri, ci].copy()
+    hi = alpha[ri + 1, ci].copy()
+    sub = c.take(ci)
+    flo = r[ri, ci]
+    for _ in range(60):  # bisection of every bracket of every candidate at once
+        mid = 0.5 * (lo + hi)
+        fm = residual(mid, sub)
+        left = np.sign(fm) == np.sign(flo)
+        lo = np.where(left, mid, lo)
+        flo = np.where(left, fm, flo)
+        hi = np.where(left, hi, mid)
+    a = 0.5 * (lo + hi)
+    _, d = drag_lift(a, sub)
+    valid = (d > 0) & (sub.az0 > 0)  # u_b^2 = g cos(theta) / (k D) needs D > 0
+    if valid.any():
+        # np.nonzero orders by scan row, so a root on a node follows its twin from the interval before
+        dup = np.zeros(a.size, dtype=bool)
+        order = np.lexsort((a, ci))
+        same = (ci[order][1:] == ci[order][:-1]) & (np.abs(np.diff(a[order])) < 1e-9)
+        dup[order[1:][same]] = True
+        valid &= ~dup
+    keep = np.nonzero(valid)[0]
+    a, ci, d, sub = a[keep], ci[keep], d[keep], sub.take(keep)
+    u = np.sqrt(sub.az0 / d)
+    w = u * np.tan(a)
+    j_uu, j_uw, j_wu, j_ww = jacobian_uw(np.stack([u, w, 0 * u, 0 * u]), sub)
+    stable = (j_uu + j_ww < 0) & (j_uu * j_ww - j_uw * j_wu > 0)
+    return ci, a, u, w, stable
+
+
+def equilibria(c: ModeConstants, n_scan: int = 801) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Equilibrium (alpha, u_b, w_b, stable) of each candidate of ``c``; NaN where none exists.
+
+    Works on the k-scaled constants of :class:`~model.flight.dynamics.ModeConstants`, so any batch
+    (sensitivity variants, fitted sets) can be solved at once.
+    """
+    n = c.size
     out_alpha = np.full(n, np.nan)
     out_u = np.full(n, np.nan)
     out_w = np.full(n, np.nan)
     out_stable = np.zeros(n, dtype=bool)
-    ri, ci = np.nonzero(sign_change)
-    if ri.size:
-        lo = alpha[ri, ci].copy()
-        hi = alpha[ri + 1, ci].copy()
-        sub = c.take(ci)
-        flo = r[ri, ci]
-        for _ in range(60):  # bisection of every bracket of every candidate at once
-            mid = 0.5 * (lo + hi)
-            fm = residual(mid, sub)
-            left = np.sign(fm) == np.sign(flo)
-            lo = np.where(left, mid, lo)
-            flo = np.where(left, fm, flo)
-            hi = np.where(left, hi, mid)
-        a = 0.5 * (lo + hi)
-        _, d = drag_lift(a, sub)
-        valid = (d > 0) & (sub.az0 > 0)  # u_b^2 = g cos(theta) / (k D) needs D > 0
-        keep = np.nonzero(valid)[0]
-        a, ci, d, sub = a[keep], ci[keep], d[keep], sub.take(keep)
-        u = np.sqrt(sub.az0 / d)
-        w = u * np.tan(a)
-        j_uu, j_uw, j_wu, j_ww = jacobian_uw(np.stack([u, w, 0 * u, 0 * u]), sub)
-        stable = (j_uu + j_ww < 0) & (j_uu * j_ww - j_uw * j_wu > 0)
+    ci, a, u, w, stable = _all_roots(c, n_scan)
+    if ci.size:
         # preference: stable first, then the smallest |alpha|
         score = np.where(stable, 0.0, 10.0) + np.abs(a)
         order = np.lexsort((score, ci))
@@ -116,6 +137,16 @@ def equilibria(c: ModeConstants, n_scan: int = 801) -> tuple[np.ndarray, np.ndar
         out_w[ci[pick]] = w[pick]
         out_stable[ci[pick]] = stable[pick]
     return out_alpha, out_u, out_w, out_stable
+
+
+def all_equilibria(c: ModeConstants, n_scan: int = 801) -> list[list[tuple[float, float, float, bool]]]:
+    """Every equilibrium of each candidate of ``c``: per candidate a list of ``(alpha_rad, u_b, w_b, stable)``
+    in increasing alpha (empty where none exists). :func:`equilibria` keeps one of them per candidate."""
+    ci, a, u, w, stable = _all_roots(c, n_scan)
+    out: list[list[tuple[float, float, float, bool]]] = [[] for _ in range(c.size)]
+    for k in np.lexsort((a, ci)):
+        out[int(ci[k])].append((float(a[k]), float(u[k]), float(w[k]), bool(stable[k])))
+    return out
 
 
 def solve_equilibrium(c: ModeConstants) -> tuple[float, float] | None:
