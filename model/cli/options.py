@@ -18,10 +18,11 @@ class CliError(ValueError):
 
 
 def add_params_options(p: argparse.ArgumentParser) -> None:
-    """``--params FILE`` or ``--preset NAME`` (default: the seed-2018 preset)."""
+    """``--params FILE`` or ``--preset NAME`` (default: :data:`~model.flight.presets.DEFAULT_PRESET`)."""
     g = p.add_mutually_exclusive_group()
     g.add_argument("--params", metavar="FILE", help="parameters JSON (the `robird params --dump` format)")
-    g.add_argument("--preset", metavar="NAME", help="named parameter preset (default seed-2018)")
+    g.add_argument("--preset", metavar="NAME", help=f"named parameter preset (default {DEFAULT_PRESET}; "
+                   "seed-2018 is the report's own set)")
 
 
 def params_from_args(args: argparse.Namespace) -> Params:
@@ -45,6 +46,10 @@ def add_scenario_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--thrusts", type=int, default=g.n_thrust, metavar="M", help="number of throttles")
     p.add_argument("--thrust-range", nargs=2, type=float, default=list(g.thrust_range), metavar=("LO", "HI"), help="throttle range [0..1]")
     p.add_argument("--tol", type=float, default=d.tol_m, metavar="M", help="arrival tolerance above the goal [m]")
+    p.add_argument("--min-altitude", type=float, default=d.min_altitude_m, metavar="M",
+                   help="no path may fly below this altitude [m] (default %(default)g: the datum)")
+    p.add_argument("--min-arrival-speed", type=float, default=d.min_arrival_airspeed_m_s, metavar="V",
+                   help="least airspeed at the goal [m/s] (default: no limit)")
     p.add_argument("--wind", nargs=2, type=float, metavar=("X", "H"), default=None,
                    help="override the wind of the parameters: horizontal (+x) and vertical (+up) [m/s]")
     p.add_argument("--reference", action="store_true", help="use the solve_ivp reference integrator (slow)")
@@ -57,7 +62,8 @@ def scenario_from_args(args: argparse.Namespace):
     grid = Grid(n_pitch=args.pitches, pitch_range_rad=tuple(args.pitch_range), n_thrust=args.thrusts,
                 thrust_range=tuple(args.thrust_range))
     return Scenario(start_m=tuple(args.start), goal_m=tuple(args.goal), airspeed_m_s=args.speed, power=args.power,
-                    cubic_a2_W=args.cubic_a2, grid=grid, tol_m=args.tol)
+                    cubic_a2_W=args.cubic_a2, grid=grid, tol_m=args.tol, min_altitude_m=args.min_altitude,
+                    min_arrival_airspeed_m_s=args.min_arrival_speed)
 
 
 def params_with_wind(args: argparse.Namespace) -> Params:

@@ -57,6 +57,7 @@ def format_plan(result) -> str:
                      f"energy {r.energy_J:.1f} J (saves {result.refined.saving_J:.2f} J, {result.refined.saving_pct:.2f} %)")
     for w in result.warnings:
         lines.append(f"  warning: {w}")
+    lines += _findings_lines(result.findings)
     if result.kind == "climb-glide" and result.candidates:
         counts: dict[str, int] = {}
         for c in result.candidates:
@@ -69,6 +70,14 @@ def format_plan(result) -> str:
             for c in ok:
                 lines.append(f"                 {c.pitch_rad:+11.4f}  {c.thrust:8.3f}  {c.t_switch_s:12.3f}  {c.energy_J:10.1f}")
     return "\n".join(lines)
+
+
+def _findings_lines(findings) -> list[str]:
+    from model.cli.params import format_findings
+
+    if not findings:
+        return ["  physical checks: none found anything"]
+    return ["", f"  physical checks: {len(findings)} finding{'s' if len(findings) > 1 else ''}"] + format_findings(findings, "    ")
 
 
 def register(sub) -> None:

@@ -74,6 +74,8 @@ def _emit(args, result, text: str, frame, title: str, feasible: bool, notes=()) 
     if args.html:
         from model.studies.report import figures_for, write_html
 
+        notes = list(notes) + [f"Physical check {f.code}{f' ({f.mode})' if f.mode else ''}: {f.message}"
+                               for f in getattr(result, "findings", ())]
         path = write_html(args.html, figures_for(result), title, notes)
         print(f"wrote {path}", file=sys.stderr)
     return 0 if feasible else 3
@@ -82,6 +84,14 @@ def _emit(args, result, text: str, frame, title: str, feasible: bool, notes=()) 
 def _warnings(lines: list[str], warnings) -> None:
     for w in warnings:
         lines.append(f"  warning: {w}")
+
+
+def _findings(lines: list[str], findings) -> None:
+    from model.cli.params import format_findings
+
+    if findings:
+        lines += ["", f"  physical checks: {len(findings)} finding{'s' if len(findings) > 1 else ''}"]
+        lines += format_findings(findings, "    ")
 
 
 def _header(s) -> str:
@@ -108,6 +118,7 @@ def format_surface(r) -> str:
     ok = int(sum(s == "ok" for s in r.status.ravel()))
     lines.append(f"  {ok} of {r.status.size} candidates arrive; --json or --csv for the whole surface")
     _warnings(lines, r.warnings)
+    _findings(lines, r.findings)
     return "\n".join(lines)
 
 
@@ -139,6 +150,7 @@ def format_thrust(r) -> str:
                      f"{_f(c['plan_pitch_rad'], '+11.4f')}  {_f(c['plan_energy_J'], '10.1f')}   "
                      f"{_f(c['difference_J'], '+.2f')} J ({_f(c['difference_pct'], '+.2f')} %)")
     _warnings(lines, r.warnings)
+    _findings(lines, r.findings)
     return "\n".join(lines)
 
 
@@ -226,6 +238,7 @@ def format_sensitivity(r) -> str:
                      if pct is not None]
             lines.append(f"    {b.rank:2d}. {b.mode} {b.coefficient:<4} {'   '.join(sides)}   swing {_f(b.swing_J, '.1f')} J")
     _warnings(lines, r.warnings)
+    _findings(lines, r.findings)
     return "\n".join(lines)
 
 
@@ -282,7 +295,8 @@ def _cmd_sensitivity(args) -> int:
         from model.studies.report import figures_for, write_html
 
         figs = figures_for(r) + (figures_for(mc) if mc is not None else [])
-        print(f"wrote {write_html(args.html, figs, 'Robird: sensitivity of the optimum')}", file=sys.stderr)
+        notes = [f"Physical check {f.code}{f' ({f.mode})' if f.mode else ''}: {f.message}" for f in r.findings]
+        print(f"wrote {write_html(args.html, figs, 'Robird: sensitivity of the optimum', notes)}", file=sys.stderr)
     return 0 if feasible else 3
 
 
@@ -301,6 +315,7 @@ def format_mission(m) -> str:
         lines.append(f"  (the battery lasts {m.rows[0].full_throttle_endurance_min:.1f} min at full throttle; "
                      "endurance = flights per charge x flight time)")
     _warnings(lines, m.warnings)
+    _findings(lines, m.findings)
     return "\n".join(lines)
 
 

@@ -32,8 +32,10 @@ __all__ = [
     "calibrated_meta",
 ]
 
-#: The preset used where no ``--preset``/``--params`` is given (CLI, studies, dashboard).
-DEFAULT_PRESET = "seed-2018"
+#: The preset used where no ``--preset``/``--params`` is given (CLI, studies, ``plan()``, dashboard): the
+#: calibrated set, which passes the physical checks of :mod:`model.flight.checks`. The seed's own set
+#: (``seed-2018``) fails them: its climb set's aerodynamics add energy.
+DEFAULT_PRESET = "calibrated"
 CALIBRATED_FILE = "calibrated.csv"
 _AERO_SECTIONS = ("glide", "climb")
 

@@ -48,8 +48,10 @@ from model.flight.integrate import (
     get_integrator,
     trajectory_from_states,
 )
+from model.flight.checks import Finding, check_flight, check_grid_edge, check_params
 from model.flight.params import Params, Wind, validate_params
 from model.flight.power import PowerModel
+from model.flight.presets import DEFAULT_PRESET, get_preset
 from model.flight.steady import SlopeOptimum, best_climb, best_glide, steepest_glide
 from model.planning.result import CANDIDATE_STATUSES, Candidate, PlanResult, Refinement
 from model.planning.scenario import Grid, Scenario, validate_scenario
@@ -101,7 +103,8 @@ def _problem(scenario: Scenario, params_int: Params, glide: SlopeOptimum, integ:
     (xa, ha), (xb, hb) = scenario.start_m, scenario.goal_m
     prob = _Problem(params=params_int, h_start=ha, x_goal=abs(xb - xa), h_goal=hb, airspeed=scenario.airspeed_m_s,
                     glide_pitch=glide.pitch_rad, glide_slope=glide.slope, tol=scenario.tol_m,
-                    max_time=scenario.max_time_s, power=scenario.power_model())
+                    max_time=scenario.max_time_s, power=scenario.power_model(), min_altitude=scenario.min_altitude_m,
+                    min_arrival_airspeed=scenario.min_arrival_airspeed_m_s)
     # The best glide from A, switching at once: the same for every candidate, so flown once here.
     y_a = initial_state(0.0, ha, scenario.airspeed_m_s, np.array([glide.pitch_rad]))
     g = integ.arrive(y_a, _glide_constants(prob, 1), prob.max_time, x_stop=prob.x_goal)
@@ -121,6 +124,8 @@ class _Problem:
     tol: float
     max_time: float
     power: PowerModel
+    min_altitude: float = 0.0  # lowest altitude a path may fly [m]
+    min_arrival_airspeed: float | None = None  # least airspeed at the goal [m/s]
     h_glide_alone: float = math.nan  # arrival altitude of the best glide from A (NaN: it never arrives)
 
 
@@ -259,6 +264,33 @@ def _evaluate(prob: _Problem, integ: Integrator, pitches: np.ndarray, thrusts: n
     return _Evaluated(status=status, t_switch=t_switch, t_glide=t_glide, gap=gap, v_max=v_max, climb=climb)
 
 
+# The constraints every ok candidate must meet, checked on its flight at the switch time found: the
+# same sample times as its Trajectory (so no sampled path goes below the floor) and four times denser.
+_CHECK_FRACTIONS = np.union1d(np.linspace(0.0, 1.0, 40), np.linspace(0.0, 1.0, 161))
+
+
+def _apply_constraints(prob: _Problem, integ: Integrator, ev: _Evaluated, pitches: np.ndarray) -> None:
+    """Mark ok candidates whose path dips below the minimum altitude or arrives too slow (in place)."""
+    ok = np.nonzero(ev.status == "ok")[0]
+    if not ok.size:
+        return
+    ts = ev.t_switch[ok]
+    frac = _CHECK_FRACTIONS[:, None]
+    climb_y = ev.climb.states_at(frac * ts[None, :], ok)  # (K, 4, M)
+    h_min = climb_y[:, H_E].min(axis=0)
+    n = ok.size
+    y = reproject(climb_y[-1], pitches[ok], np.full(n, prob.glide_pitch))
+    glide = integ.solve(y, _glide_constants(prob, n), prob.max_time, x_stop=prob.x_goal)
+    glide_y = glide.states_at(frac * glide.t_end[None, :])
+    h_min = np.minimum(h_min, glide_y[:, H_E].min(axis=0))
+    v_end = np.hypot(glide.y_end[U_B], glide.y_end[W_B])
+    low = h_min < prob.min_altitude
+    ev.status[ok[low]] = "below minimum altitude"
+    if prob.min_arrival_airspeed is not None:
+        slow = ~low & (v_end < prob.min_arrival_airspeed)
+        ev.status[ok[slow]] = "below minimum arrival speed"
+
+
 def _line_crossing(prob: _Problem, climb: BatchSolution, runs: np.ndarray, n_samples: int = 48) -> np.ndarray:
     """First time each climb crosses the best-glide line through the goal (NaN if never)."""
     if runs.size == 0:
@@ -310,6 +342,7 @@ def _candidates(prob: _Problem, integ: Integrator, pitches: np.ndarray, thrusts:
                 trajectories: str, top_speed: float) -> tuple[list[Candidate], _Evaluated]:
     """Evaluate candidates; sample the flights of 'all' ok ones, only the 'best', or 'none'."""
     ev = _evaluate(prob, integ, pitches, thrusts)
+    _apply_constraints(prob, integ, ev, pitches)
     energy = prob.power.power_W(thrusts) * ev.t_switch
     ok_runs = np.nonzero(ev.status == "ok")[0]
     if trajectories == "best" and ok_runs.size:
@@ -372,6 +405,12 @@ def _glide_only(prob: _Problem, integ: Integrator, frame: _Frame, lo_pitch: floa
     _, sol = arrive(np.array([p]), n_samples=60)
     c = mode_constants(prob.params, "glide", np.array([p]))
     tr = trajectory_from_states(sol.samples_t[:, 0], sol.samples_y[:, :, 0].T, c, mode=1)
+    if tr.h_m.min() < prob.min_altitude:
+        return None, (f"the glide to it dips to {tr.h_m.min():.2f} m, below the minimum altitude of "
+                      f"{prob.min_altitude:g} m")
+    if prob.min_arrival_airspeed is not None and tr.airspeed_m_s[-1] < prob.min_arrival_airspeed:
+        return None, (f"the glide to it arrives at {tr.airspeed_m_s[-1]:.2f} m/s, below the minimum arrival "
+                      f"airspeed of {prob.min_arrival_airspeed:g} m/s")
     tr.x_m, tr.vx_m_s = frame.x_out(tr.x_m), frame.vx_out(tr.vx_m_s)
     cand = Candidate(pitch_rad=p, thrust=0.0, status="ok", t_switch_s=0.0, energy_J=0.0, flight_time_s=float(sol.t_end[0]),
                      arrival_gap_m=float(sol.y_end[H_E, 0] - prob.h_goal), max_airspeed_m_s=float(tr.airspeed_m_s.max()),
@@ -414,6 +453,26 @@ def _refine(prob: _Problem, integ: Integrator, frame: _Frame, grid: Grid, best: 
 
 
 # --------------------------------------------------------------------------------------------------
+# findings: the physical checks of the set and of the flown plan
+
+
+def _plan_findings(scenario: Scenario, params: Params, kind: str, best: Candidate | None,
+                   refined: Refinement | None, glide: SlopeOptimum) -> list[Finding]:
+    """The set's checks (:func:`check_params`) and those of the plan it flies (refined, else best)."""
+    findings = check_params(params, scenario.power_model(), entry_airspeed_m_s=scenario.airspeed_m_s)
+    flown = refined.candidate if refined is not None else best
+    if flown is not None and flown.trajectory is not None:
+        findings += check_flight(params, flown.trajectory, climb_pitch_rad=flown.pitch_rad, throttle=flown.thrust,
+                                 glide_pitch_rad=flown.pitch_rad if kind == "glide-only" else glide.pitch_rad,
+                                 energy_J=flown.energy_J, power_label=f"{scenario.power} power")
+    if kind == "climb-glide" and best is not None:
+        g = scenario.grid
+        findings += check_grid_edge(best.pitch_rad, best.thrust, g.pitch_range_rad, g.n_pitch, g.thrust_range,
+                                    g.n_thrust, params.limits.stall_alpha_rad)
+    return findings
+
+
+# --------------------------------------------------------------------------------------------------
 # public entry point
 
 
@@ -431,7 +490,7 @@ def plan(
     scenario : Scenario, optional
         Start, goal, initial airspeed, power model, grid, tolerance (defaults: :class:`Scenario`).
     params : Params, optional
-        The flight model (default: the ``seed-2018`` preset).
+        The flight model (default: the preset :data:`model.flight.presets.DEFAULT_PRESET`).
     integrator : {'fast', 'reference'} or Integrator
         The fast compiled integrator or the ``solve_ivp`` reference.
     refine : bool
@@ -445,7 +504,7 @@ def plan(
     """
     t_start = time.perf_counter()
     scenario = validate_scenario(Scenario() if scenario is None else scenario)
-    params = validate_params(Params() if params is None else params)
+    params = validate_params(get_preset(DEFAULT_PRESET) if params is None else params)
     integ = get_integrator(integrator) if isinstance(integrator, str) else integrator
     (xa, ha), (xb, hb) = scenario.start_m, scenario.goal_m
     dx = xb - xa
@@ -464,6 +523,7 @@ def plan(
         return PlanResult(scenario=scenario, params=params, kind=kind, best=best, candidates=list(candidates), glide=glide,
                           steepest_glide=steep, max_climb=climb_lim, goal_slope=goal_slope, mirrored=sign < 0,
                           refined=refined, warnings=list(warnings), integrator=integ.name,
+                          findings=_plan_findings(scenario, params, kind, best, refined, glide),
                           elapsed_s=time.perf_counter() - t_start)
 
     if dx == 0:

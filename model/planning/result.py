@@ -24,6 +24,8 @@ CANDIDATE_STATUSES = (
     "timeout",  # the climb neither reaches the goal's x nor an event within the time limit
     "glide fails",  # gliding from the climb stalls, flies backwards or never arrives
     "no switch time",  # the arrival altitude jumps over the tolerance band
+    "below minimum altitude",  # arrives, but the path dips below Scenario.min_altitude_m
+    "below minimum arrival speed",  # arrives, but slower than Scenario.min_arrival_airspeed_m_s
     "failed",  # the integrator failed
 )
 

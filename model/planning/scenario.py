@@ -11,10 +11,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from model.flight.params import Params, finite_float
+from model.flight.params import Limits, Params, finite_float
 from model.flight.power import POWER_KINDS, PowerModel, make_power_model
 
-__all__ = ["Grid", "Scenario", "validate_scenario"]
+__all__ = ["Grid", "Scenario", "validate_scenario", "SEED_2018_PITCH_RANGE_RAD", "SEED_2018_GRID"]
+
+#: The climb pitches of the seed's grid (and of this project's default before the stall-wide grid) [rad].
+SEED_2018_PITCH_RANGE_RAD = (-0.4, 0.4)
 
 
 @dataclass(frozen=True)
@@ -26,15 +29,18 @@ class Grid:
     n_pitch : int
         Number of pitches, >= 1.
     pitch_range_rad : (float, float)
-        Lowest and highest climb pitch [rad]; also the range of the maximum climb slope.
+        Lowest and highest climb pitch [rad]; also the range of the maximum climb slope. The default
+        spans minus to plus the default stall angle, all a climb from level flight can fly (it starts
+        at alpha = pitch, so a higher pitch starts stalled), in steps of 0.04 rad; the seed's grid was
+        -0.4 to 0.4 rad (:data:`SEED_2018_PITCH_RANGE_RAD`), whose nodes are all on this one.
     n_thrust : int
         Number of throttles, >= 1.
     thrust_range : (float, float)
         Lowest and highest throttle in [0, 1] [-]; the highest sets the maximum climb slope.
     """
 
-    n_pitch: int = 21
-    pitch_range_rad: tuple[float, float] = (-0.4, 0.4)
+    n_pitch: int = 31
+    pitch_range_rad: tuple[float, float] = (-Limits.stall_alpha_rad, Limits.stall_alpha_rad)
     n_thrust: int = 17
     thrust_range: tuple[float, float] = (0.2, 1.0)
 
@@ -43,6 +49,10 @@ class Grid:
 
     def thrusts(self) -> np.ndarray:
         return np.linspace(*self.thrust_range, self.n_thrust)
+
+
+#: The seed's 21 x 17 grid over pitches -0.4 to 0.4 rad (the project's default before the stall-wide grid).
+SEED_2018_GRID = Grid(n_pitch=21, pitch_range_rad=SEED_2018_PITCH_RANGE_RAD)
 
 
 @dataclass(frozen=True)
@@ -67,6 +77,13 @@ class Scenario:
         Time limit of each flight phase [s].
     glide_pitch_range_rad : (float, float)
         Pitches searched for the best and the steepest glide [rad].
+    min_altitude_m : float
+        Lowest altitude any path may fly [m] (0: the datum, the ground of a flat site); a candidate
+        that goes below it is infeasible (status 'below minimum altitude'). Start and goal must lie
+        at or above it.
+    min_arrival_airspeed_m_s : float or None
+        Least airspeed at the goal [m/s]; slower arrivals are infeasible (status 'below minimum
+        arrival speed'). None: no limit.
     """
 
     start_m: tuple[float, float] = (0.0, 20.0)
@@ -78,6 +95,8 @@ class Scenario:
     tol_m: float = 0.1
     max_time_s: float = 300.0
     glide_pitch_range_rad: tuple[float, float] = (-0.4, 0.4)
+    min_altitude_m: float = 0.0
+    min_arrival_airspeed_m_s: float | None = None
 
     def power_model(self) -> PowerModel:
         return _power_model(self.power, self.cubic_a2_W)
@@ -129,4 +148,11 @@ def validate_scenario(s: Scenario, params: Params | None = None) -> Scenario:
     glo, ghi = (finite_float("glide_pitch_range_rad", v) for v in s.glide_pitch_range_rad)
     if not (-math.pi / 2 < glo < ghi < math.pi / 2):
         raise ValueError(f"glide_pitch_range_rad: need -pi/2 < low < high < pi/2, got ({glo}, {ghi})")
+    floor = finite_float("min_altitude_m", s.min_altitude_m)
+    for name in ("start_m", "goal_m"):
+        h = float(getattr(s, name)[1])
+        if h < floor:
+            raise ValueError(f"{name}: altitude {h:g} m is below min_altitude_m {floor:g} m")
+    if s.min_arrival_airspeed_m_s is not None and finite_float("min_arrival_airspeed_m_s", s.min_arrival_airspeed_m_s) < 0:
+        raise ValueError(f"min_arrival_airspeed_m_s: must be >= 0 or None, got {s.min_arrival_airspeed_m_s!r}")
     return s

@@ -26,7 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from model.flight.checks import Finding
 from model.flight.params import Params, validate_params
+from model.flight.presets import DEFAULT_PRESET, get_preset
 from model.flight.power import POWER_KINDS, PowerModel, make_power_model
 from model.planning.planner import plan, refine_plan
 from model.planning.result import Candidate, PlanResult
@@ -49,6 +51,8 @@ __all__ = [
     "json_array",
     "json_fields",
     "json_scenario",
+    "json_findings",
+    "unique_findings",
 ]
 
 #: ``progress(done, total)``, called after each unit of work (a plan, a variant, a sample).
@@ -89,6 +93,16 @@ def json_scenario(s: Scenario) -> dict:
     return dataclasses.asdict(s)
 
 
+def json_findings(findings: Sequence[Finding]) -> list[dict]:
+    """Findings as JSON objects ``{"mode", "code", "message"}``."""
+    return [f.to_dict() for f in findings]
+
+
+def unique_findings(*lists: Sequence[Finding]) -> list[Finding]:
+    """The findings of several plans, each once, in order."""
+    return list(dict.fromkeys(f for fs in lists for f in fs))
+
+
 # --------------------------------------------------------------------------------------------------
 # input checks
 
@@ -115,9 +129,10 @@ def check_powers(powers: Sequence[str]) -> tuple[str, ...]:
 
 
 def check_study_inputs(scenario: Scenario | None, params: Params | None, powers: Sequence[str], workers: int = 1):
-    """The inputs every study takes, validated: ``(scenario, params, powers, workers)``; None gives the defaults."""
+    """The inputs every study takes, validated: ``(scenario, params, powers, workers)``; None gives the defaults
+    (the default scenario, the :data:`~model.flight.presets.DEFAULT_PRESET` parameters)."""
     scenario = validate_scenario(Scenario() if scenario is None else scenario)
-    params = validate_params(Params() if params is None else params)
+    params = validate_params(get_preset(DEFAULT_PRESET) if params is None else params)
     return scenario, params, check_powers(powers), check_int("workers", workers, 1)
 
 
@@ -236,6 +251,11 @@ class Solved:
     base: PlanResult
     grid: dict[str, Optimum | None]
     refined: dict[str, Optimum | None]
+
+    @property
+    def findings(self) -> list[Finding]:
+        """The physical checks of the set and of the base plan (:attr:`PlanResult.findings`)."""
+        return list(self.base.findings)
 
     def optimum(self, kind: str, refine: bool) -> Optimum | None:
         """Power model ``kind``'s entry of ``refined`` with ``refine`` (if it has one), else its grid node."""

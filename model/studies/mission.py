@@ -6,17 +6,26 @@ import dataclasses
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import pandas as pd
 
+from model.flight.checks import Finding
 from model.flight.integrate import Trajectory
 from model.flight.params import Params
 from model.flight.power import POWER_KINDS
 from model.planning.planner import plan
 from model.planning.result import PlanResult
 from model.planning.scenario import Scenario
-from model.studies.common import Progress, check_study_inputs, json_fields, json_scenario, run_all
+from model.studies.common import (
+    Progress,
+    check_study_inputs,
+    json_fields,
+    json_findings,
+    json_scenario,
+    run_all,
+    unique_findings,
+)
 
 __all__ = ["DEFAULT_BATTERY_WH", "MissionRow", "MissionSummary", "summarize_plan", "mission_summary"]
 
@@ -103,6 +112,8 @@ class MissionSummary:
     kind : str
     warnings : list of str
     elapsed_s : float
+    findings : list of Finding
+        The physical checks of the set and of each power model's plan, each once.
     """
 
     scenario: Scenario
@@ -112,11 +123,12 @@ class MissionSummary:
     kind: str
     warnings: list[str]
     elapsed_s: float = 0.0
+    findings: list[Finding] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {"study": "mission", "scenario": json_scenario(self.scenario), "battery_Wh": self.battery_Wh,
                 "usable_fraction": self.usable_fraction, "kind": self.kind, "rows": [r.to_dict() for r in self.rows],
-                "warnings": list(self.warnings), "elapsed_s": self.elapsed_s}
+                "warnings": list(self.warnings), "findings": json_findings(self.findings), "elapsed_s": self.elapsed_s}
 
     def to_frame(self) -> pd.DataFrame:
         return pd.DataFrame([r.to_dict() for r in self.rows])
@@ -222,4 +234,5 @@ def mission_summary(
     rows = [r for r in (summarize_plan(p, battery_Wh, usable_fraction) for p in plans) if r is not None]
     warnings = list(plans[0].warnings) + _energy_warnings(rows, params.airframe.mass_kg)
     return MissionSummary(scenario=scenario, battery_Wh=battery_Wh, usable_fraction=usable_fraction, rows=rows,
-                          kind=plans[0].kind, warnings=warnings, elapsed_s=time.perf_counter() - t0)
+                          kind=plans[0].kind, warnings=warnings, elapsed_s=time.perf_counter() - t0,
+                          findings=unique_findings(*(p.findings for p in plans)))

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
+from model.flight.checks import Finding
 from model.flight.params import COEFFICIENT_NAMES, Params, finite_float, validate_params
 from model.flight.power import POWER_KINDS
 from model.planning.scenario import Scenario
@@ -19,6 +20,7 @@ from model.studies.common import (
     Solved,
     check_study_inputs,
     json_fields,
+    json_findings,
     json_scenario,
     run_all,
     solve,
@@ -210,6 +212,8 @@ class SensitivityStudy:
         Wall time [s].
     warnings : list of str
         One line per variant without a feasible plan.
+    findings : list of Finding
+        The physical checks of the unchanged set and of its plan (:attr:`PlanResult.findings`).
     """
 
     scenario: Scenario
@@ -219,6 +223,7 @@ class SensitivityStudy:
     n_plans: int
     elapsed_s: float
     warnings: list[str] = field(default_factory=list)
+    findings: list[Finding] = field(default_factory=list)
 
     def baseline(self, power: str) -> SensitivityRow:
         return next(r for r in self.rows if r.mode is None and r.power == power)
@@ -227,7 +232,7 @@ class SensitivityStudy:
         return {"study": "sensitivity", "scenario": json_scenario(self.scenario),
                 "optimum": "refined" if self.refine else "grid", "rows": [r.to_dict() for r in self.rows],
                 "tornado": [b.to_dict() for b in self.bars], "n_plans": self.n_plans, "elapsed_s": self.elapsed_s,
-                "warnings": list(self.warnings)}
+                "warnings": list(self.warnings), "findings": json_findings(self.findings)}
 
     def to_frame(self) -> pd.DataFrame:
         return pd.DataFrame([r.to_dict() for r in self.rows])
@@ -340,4 +345,4 @@ def sensitivity_study(
             warnings.append(f"{v.mode}.{v.name} {v.change_pct:+g} %: no feasible plan ({s.kind})")
     n_plans = len(solved)  # one plan per flight model; further power models are refinements of it
     return SensitivityStudy(scenario=scenario, rows=rows, bars=tornado(rows), refine=refine, n_plans=n_plans,
-                            elapsed_s=time.perf_counter() - t0, warnings=warnings)
+                            elapsed_s=time.perf_counter() - t0, warnings=warnings, findings=base_solved.findings)

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
+from model.flight.checks import Finding
 from model.flight.params import Params
 from model.flight.power import POWER_KINDS
 from model.planning.scenario import Scenario
@@ -17,6 +18,7 @@ from model.studies.common import (
     Progress,
     check_study_inputs,
     json_array,
+    json_findings,
     json_scenario,
     power_models,
     solve,
@@ -55,6 +57,8 @@ class EnergySurface:
     warnings : list of str
     elapsed_s : float
         Wall time [s].
+    findings : list of Finding
+        The physical checks of the set and of the plan (:attr:`PlanResult.findings`).
     """
 
     scenario: Scenario
@@ -70,6 +74,7 @@ class EnergySurface:
     kind: str
     warnings: list[str]
     elapsed_s: float = 0.0
+    findings: list[Finding] = field(default_factory=list)
 
     @property
     def feasible(self) -> bool:
@@ -95,6 +100,7 @@ class EnergySurface:
                 for k in self.powers
             },
             "warnings": list(self.warnings),
+            "findings": json_findings(self.findings),
             "elapsed_s": self.elapsed_s,
         }
 
@@ -144,4 +150,4 @@ def energy_surface(
         scenario=scenario, pitches_rad=g.pitches(), thrusts=g.thrusts(), switch_time_s=t_sw,
         status=s.base.status_grid(), powers=powers, power_descriptions={k: m.describe() for k, m in models.items()},
         energy_J=energy, optimum=s.grid, refined=s.refined if refine else {}, kind=s.kind, warnings=s.warnings,
-        elapsed_s=time.perf_counter() - t0)
+        elapsed_s=time.perf_counter() - t0, findings=s.findings)

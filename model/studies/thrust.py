@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 from scipy.interpolate import PchipInterpolator
 
+from model.flight.checks import Finding
 from model.flight.params import Params
 from model.flight.power import POWER_KINDS, PowerModel
 from model.planning.scenario import Scenario
@@ -20,6 +21,7 @@ from model.studies.common import (
     check_int,
     check_study_inputs,
     json_array,
+    json_findings,
     json_number,
     json_scenario,
     power_models,
@@ -60,6 +62,8 @@ class ThrustStudy:
     kind : str
     warnings : list of str
     elapsed_s : float
+    findings : list of Finding
+        The physical checks of the set and of the plan (:attr:`PlanResult.findings`).
     """
 
     scenario: Scenario
@@ -77,6 +81,7 @@ class ThrustStudy:
     kind: str
     warnings: list[str]
     elapsed_s: float = 0.0
+    findings: list[Finding] = field(default_factory=list)
 
     @property
     def feasible(self) -> bool:
@@ -115,6 +120,7 @@ class ThrustStudy:
             "fine_thrusts": json_array(self.fine_thrusts),
             "comparison": self.comparison(),
             "warnings": list(self.warnings),
+            "findings": json_findings(self.findings),
             "elapsed_s": self.elapsed_s,
         }
 
@@ -211,4 +217,5 @@ def thrust_study(
         scenario=scenario, thrusts=thrusts, best_pitch_rad=best_pitch, min_switch_time_s=t_min, powers=powers,
         power_descriptions={k: m.describe() for k, m in models.items()}, energy_J=energy, fine_thrusts=fine,
         fine_energy_J=fine_e, shortcut=shortcut, plan_optimum={k: s.optimum(k, refine) for k in powers},
-        grid_optimum=s.grid, kind=s.kind, warnings=s.warnings, elapsed_s=time.perf_counter() - t0)
+        grid_optimum=s.grid, kind=s.kind, warnings=s.warnings, elapsed_s=time.perf_counter() - t0,
+        findings=s.findings)
