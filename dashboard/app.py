@@ -508,7 +508,7 @@ class DashboardApp:
     Parameters
     ----------
     host, port : where to listen (default 127.0.0.1:8080; port 0 picks a free port)
-    params : the starting flight model (default: the seed-2018 preset)
+    params : the starting flight model (default: the preset ``DEFAULT_PRESET``)
     params_name : its name in the coefficient-set list
     logs : flight logs (``FlightLog``) every tab starts with
     """

@@ -41,7 +41,7 @@ def test_unreachable_goal_exits_non_zero_with_the_slopes(cli):
 
 
 def test_params_dump_round_trips(cli):
-    code, out, _ = cli("params", "--dump")
+    code, out, _ = cli("params", "--dump", "--preset", "seed-2018")
     assert code == 0
     assert json.loads(out)["climb"]["F_N"] == 8.9438
     code, out, _ = cli("params", "--list")
@@ -93,7 +93,8 @@ def test_bad_params_file_is_one_line(cli, tmp_path):
 
 
 def test_python_dash_m_model_runs():
-    r = subprocess.run([sys.executable, "-m", "model", "plan", "--pitches", "3", "--thrusts", "2", "--json"],
+    r = subprocess.run([sys.executable, "-m", "model", "plan", "--preset", "seed-2018", "--pitches", "3", "--thrusts", "2",
+                        "--json"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["kind"] == "climb-glide"

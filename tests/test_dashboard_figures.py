@@ -267,7 +267,8 @@ def test_live_sensitivity_text(result):
     f = Frame(version=3, inputs=Inputs(params=changed), result=r2, baseline=result)
     text = P.format_live_sensitivity(f, "seed-2018", base)
     assert "climb CL1 +30.0 %" in text and f"{result.best.energy_J:.1f}" in text and f"{r2.best.energy_J:.1f}" in text
-    assert "Move a coefficient slider" in P.format_live_sensitivity(Frame(version=1, inputs=Inputs(), result=result),
+    assert "Move a coefficient slider" in P.format_live_sensitivity(Frame(version=1, inputs=Inputs(coef_set="seed-2018", params=base),
+                                                                          result=result),
                                                                     "seed-2018", base)
 
 

@@ -10,13 +10,14 @@ from hypothesis import strategies as st
 
 from model.flight.params import Params, Wind
 from model.planning.planner import CANDIDATE_STATUSES, Grid, Scenario, evaluate_candidates, plan
+from model.planning.scenario import SEED_2018_GRID
 
 SMALL = Grid(n_pitch=7, n_thrust=5)
 
 
 @pytest.fixture(scope="module")
 def default_plan():
-    return plan(Scenario(), Params())
+    return plan(Scenario(grid=SEED_2018_GRID), Params())
 
 
 def test_default_plan_arrives_within_tolerance(default_plan):
@@ -87,7 +88,7 @@ def test_mirror_with_wind_needs_the_wind_mirrored_too():
     b = plan(dataclasses.replace(sc, goal_m=(-300.0, 50.0)), Params(wind=Wind(x_m_s=3.0)), refine=False)
     assert b.best.energy_J == pytest.approx(a.best.energy_J, rel=1e-9)
     # and a headwind costs more than a calm day
-    assert a.best.energy_J > plan(sc, refine=False).best.energy_J
+    assert a.best.energy_J > plan(sc, Params(), refine=False).best.energy_J
 
 
 @settings(max_examples=10, deadline=None)

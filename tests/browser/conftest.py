@@ -29,10 +29,13 @@ def browser():
 
 @pytest.fixture(scope="session")
 def dashboard():
-    """The app on 127.0.0.1, a free port, software-WebGL friendly (no environment map), no log at start."""
+    """The app on 127.0.0.1, a free port, software-WebGL friendly (no environment map), no log at start,
+    on the seed's coefficient set (the tests check its behaviour; the app's own default is DEFAULT_PRESET)."""
     from dashboard.app import DashboardApp
+    from model.flight.presets import get_preset
 
-    app = DashboardApp(host="127.0.0.1", port=0, environment_map=False, logs=[])
+    app = DashboardApp(host="127.0.0.1", port=0, environment_map=False, logs=[], params=get_preset("seed-2018"),
+                       params_name="seed-2018")
     yield app
     app.stop()
 
