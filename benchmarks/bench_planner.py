@@ -9,7 +9,12 @@ candidate and per switch-time iterate, the seed's method) and with the fast one 
 energy difference over candidates feasible in both, and the feasibility verdicts that differ (with
 whether each lies within 1 % of the grid's ranges of a verdict boundary of the reference). Then it
 times the 61 x 41 energy surface, and the climb of the default grid with the same Rosenbrock method
-advanced in lock step by numpy instead of compiled, the measurement behind the numba dependency.
+advanced in lock step by numpy instead of compiled, the measurement behind the numba dependency, and
+what the constraint check of every feasible path (minimum altitude, arrival airspeed) costs a plan of
+the seed's set and of the default preset.
+
+The seed's set on the seed's 21 x 17 grid over pitches -0.4 to 0.4 rad throughout (the figures in
+the README's model section), not the default preset and grid.
 """
 
 from __future__ import annotations
@@ -27,7 +32,10 @@ from model.flight import kernels  # noqa: E402
 from model.flight.dynamics import initial_state, jacobian_uw, mode_constants  # noqa: E402
 from model.flight.integrate import FastIntegrator  # noqa: E402
 from model.flight.params import Params  # noqa: E402
+from model.flight.presets import DEFAULT_PRESET, get_preset  # noqa: E402
+from model.planning import planner  # noqa: E402
 from model.planning.planner import Grid, Scenario, evaluate_candidates, plan  # noqa: E402
+from model.planning.scenario import SEED_2018_GRID, SEED_2018_PITCH_RANGE_RAD  # noqa: E402
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -102,7 +110,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=7)
     args = ap.parse_args()
     params = Params()
-    grid = Grid(n_pitch=7, n_thrust=5) if args.quick else Grid()
+    grid = Grid(n_pitch=7, n_thrust=5, pitch_range_rad=SEED_2018_PITCH_RANGE_RAD) if args.quick else SEED_2018_GRID
     scenario = Scenario(grid=grid)
     n = grid.n_pitch * grid.n_thrust
 
@@ -144,21 +152,39 @@ def main() -> int:
         print(f"  pitch {a.pitch_rad:+.3f} throttle {a.thrust:.3f}: fast {a.status!r}, reference {b.status!r}; "
               f"{'within' if at_boundary else 'NOT within'} 1 % of a reference boundary")
 
-    surf = Scenario(grid=Grid(n_pitch=61, n_thrust=41))
+    surf = Scenario(grid=Grid(n_pitch=61, pitch_range_rad=SEED_2018_PITCH_RANGE_RAD, n_thrust=41))
     plan(surf, params, refine=False, trajectories=False)
     t_surf = _median_time(lambda: plan(surf, params, refine=False, trajectories=False), max(3, args.repeats // 2))
     print(f"61 x 41 energy surface: {t_surf * 1e3:.0f} ms ({2501 / t_surf:.0f} candidates/s)")
 
     fi = FastIntegrator()
-    p, th = (a.ravel() for a in np.meshgrid(Grid().pitches(), Grid().thrusts(), indexing="ij"))
+    p, th = (a.ravel() for a in np.meshgrid(SEED_2018_GRID.pitches(), SEED_2018_GRID.thrusts(), indexing="ij"))
     c = mode_constants(params, "climb", p, th)
     y0 = initial_state(0.0, scenario.start_m[1], scenario.airspeed_m_s, p)
     x_goal = scenario.goal_m[0] - scenario.start_m[0]
     t_kernel = _median_time(lambda: fi.solve(y0, c, 300.0, x_goal, record=False), args.repeats)
-    t_numpy, iters = _numpy_lockstep_climb(params, Scenario())
+    t_numpy, iters = _numpy_lockstep_climb(params, Scenario(grid=SEED_2018_GRID))
     print(f"climbs of the default grid, same Rosenbrock 4(3), rtol 1e-5: compiled {t_kernel * 1e3:.1f} ms, numpy lock step "
           f"{t_numpy * 1e3:.1f} ms ({iters} iterations): compiled is {t_numpy / t_kernel:.0f} x faster")
+    for name, sc in (("seed-2018", scenario), (DEFAULT_PRESET, Scenario(grid=grid if args.quick else Grid()))):
+        with_c, without = _constraint_cost(sc, get_preset(name), args.repeats)
+        print(f"constraint check, {name} on a {sc.grid.n_pitch} x {sc.grid.n_thrust} grid: plan {with_c * 1e3:.1f} ms "
+              f"with it, {without * 1e3:.1f} ms without: {with_c / without:.2f} x")
     return 0
+
+
+def _constraint_cost(scenario: Scenario, params: Params, repeats: int) -> tuple[float, float]:
+    """Median plan time with the constraint check and with it switched off (interleaved runs) [s]."""
+    real = planner._apply_constraints
+    with_c, without = [], []
+    for _ in range(repeats):
+        for out, check in ((with_c, real), (without, lambda *a, **k: None)):
+            planner._apply_constraints = check
+            try:
+                out.append(_median_time(lambda: plan(scenario, params), 1))
+            finally:
+                planner._apply_constraints = real
+    return float(np.median(with_c)), float(np.median(without))
 
 
 if __name__ == "__main__":

@@ -99,3 +99,16 @@ def test_cli_constraints(cli):
     code, out, _ = cli("plan", "--preset", "seed-2018", "--goal", "300", "25", "--min-arrival-speed", "11", "--pitches", "9",
                        "--thrusts", "5")
     assert code == 0 and "below minimum arrival speed" in out
+
+
+@pytest.mark.parametrize("preset", ["seed-2018", DEFAULT_PRESET])
+def test_a_glide_never_gains_energy_so_a_safe_glide_needs_no_sampling(preset):
+    # the planner skips sampling glides that cannot dip below the floor: g h + V^2 / 2 never rises while
+    # gliding with a drag along the airspeed that is nowhere negative (both presets' glide set)
+    r = plan(Scenario(), get_preset(preset), refine=False)
+    g = r.params.airframe.g_m_s2
+    for c in ok_flights(r):
+        tr = c.trajectory
+        glide = tr.mode == 1
+        e = g * tr.h_m[glide] + 0.5 * tr.airspeed_m_s[glide] ** 2
+        assert np.all(np.diff(e) <= 1e-6 * e[0])

@@ -13,7 +13,11 @@ free). Step by step as the seed does it:
 4. otherwise every grid candidate climbs from A; the switch-time search starts where the climb crosses
    the best-glide line through B (the seed's first guess) and brackets the arrival between switching
    at once and climbing all the way to the goal's x, so the climb may run past that line;
-5. the best candidate is refined to the continuous optimum over (pitch, throttle).
+5. every candidate that arrives is checked against the scenario's constraints: its sampled path must
+   stay at or above the minimum altitude and reach the goal no slower than the minimum arrival airspeed
+   (statuses 'below minimum altitude', 'below minimum arrival speed');
+6. the best candidate is refined to the continuous optimum over (pitch, throttle);
+7. the set and the flown plan are checked for physics (:mod:`model.flight.checks`): ``PlanResult.findings``.
 
 All candidates advance together through one integrator (:mod:`model.flight.integrate`): the fast compiled
 one by default, the ``solve_ivp`` reference on request.
@@ -48,7 +52,7 @@ from model.flight.integrate import (
     get_integrator,
     trajectory_from_states,
 )
-from model.flight.checks import Finding, check_flight, check_grid_edge, check_params
+from model.flight.checks import Finding, check_flight, check_grid_edge, check_params, drag_along_airspeed
 from model.flight.params import Params, Wind, validate_params
 from model.flight.power import PowerModel
 from model.flight.presets import DEFAULT_PRESET, get_preset
@@ -104,7 +108,9 @@ def _problem(scenario: Scenario, params_int: Params, glide: SlopeOptimum, integ:
     prob = _Problem(params=params_int, h_start=ha, x_goal=abs(xb - xa), h_goal=hb, airspeed=scenario.airspeed_m_s,
                     glide_pitch=glide.pitch_rad, glide_slope=glide.slope, tol=scenario.tol_m,
                     max_time=scenario.max_time_s, power=scenario.power_model(), min_altitude=scenario.min_altitude_m,
-                    min_arrival_airspeed=scenario.min_arrival_airspeed_m_s)
+                    min_arrival_airspeed=scenario.min_arrival_airspeed_m_s,
+                    glide_dissipative=bool(drag_along_airspeed(
+                        params_int.glide, np.linspace(-np.pi / 2, params_int.limits.stall_alpha_rad, 721)).min() >= 0))
     # The best glide from A, switching at once: the same for every candidate, so flown once here.
     y_a = initial_state(0.0, ha, scenario.airspeed_m_s, np.array([glide.pitch_rad]))
     g = integ.arrive(y_a, _glide_constants(prob, 1), prob.max_time, x_stop=prob.x_goal)
@@ -126,6 +132,7 @@ class _Problem:
     power: PowerModel
     min_altitude: float = 0.0  # lowest altitude a path may fly [m]
     min_arrival_airspeed: float | None = None  # least airspeed at the goal [m/s]
+    glide_dissipative: bool = False  # the glide set's drag along the airspeed is >= 0 at every alpha below stall
     h_glide_alone: float = math.nan  # arrival altitude of the best glide from A (NaN: it never arrives)
 
 
@@ -269,6 +276,20 @@ def _evaluate(prob: _Problem, integ: Integrator, pitches: np.ndarray, thrusts: n
 _CHECK_FRACTIONS = np.union1d(np.linspace(0.0, 1.0, 40), np.linspace(0.0, 1.0, 161))
 
 
+def _glides_stay_above(prob: _Problem, v_max: np.ndarray) -> np.ndarray:
+    """Which glides provably stay above the minimum altitude, without sampling them.
+
+    Gliding (no thrust) with a drag along the airspeed that is nowhere negative, in air without vertical
+    wind, the energy g h + V^2 / 2 never rises; so a glide arriving at h_end >= h_goal never went below
+    h_end - V^2 / (2 g) at any earlier point of airspeed V. V is bounded by the highest airspeed seen at
+    the integrator's steps, with a generous margin for the peaks between them.
+    """
+    if not prob.glide_dissipative or prob.params.wind.h_m_s != 0.0:
+        return np.zeros(v_max.shape, dtype=bool)
+    v = 1.2 * v_max + 1.0
+    return prob.h_goal - v * v / (2.0 * prob.params.airframe.g_m_s2) >= prob.min_altitude
+
+
 def _apply_constraints(prob: _Problem, integ: Integrator, ev: _Evaluated, pitches: np.ndarray) -> None:
     """Mark ok candidates whose path dips below the minimum altitude or arrives too slow (in place)."""
     ok = np.nonzero(ev.status == "ok")[0]
@@ -278,12 +299,15 @@ def _apply_constraints(prob: _Problem, integ: Integrator, ev: _Evaluated, pitche
     frac = _CHECK_FRACTIONS[:, None]
     climb_y = ev.climb.states_at(frac * ts[None, :], ok)  # (K, 4, M)
     h_min = climb_y[:, H_E].min(axis=0)
-    n = ok.size
-    y = reproject(climb_y[-1], pitches[ok], np.full(n, prob.glide_pitch))
-    glide = integ.solve(y, _glide_constants(prob, n), prob.max_time, x_stop=prob.x_goal)
-    glide_y = glide.states_at(frac * glide.t_end[None, :])
-    h_min = np.minimum(h_min, glide_y[:, H_E].min(axis=0))
-    v_end = np.hypot(glide.y_end[U_B], glide.y_end[W_B])
+    v_end = np.full(ok.size, np.inf)
+    fly = np.nonzero(~_glides_stay_above(prob, ev.v_max[ok]) | (prob.min_arrival_airspeed is not None))[0]
+    if fly.size:
+        n = fly.size
+        y = reproject(climb_y[-1][:, fly], pitches[ok[fly]], np.full(n, prob.glide_pitch))
+        glide = integ.solve(y, _glide_constants(prob, n), prob.max_time, x_stop=prob.x_goal)
+        glide_y = glide.states_at(frac * glide.t_end[None, :])
+        h_min[fly] = np.minimum(h_min[fly], glide_y[:, H_E].min(axis=0))
+        v_end[fly] = np.hypot(glide.y_end[U_B], glide.y_end[W_B])
     low = h_min < prob.min_altitude
     ev.status[ok[low]] = "below minimum altitude"
     if prob.min_arrival_airspeed is not None:
