@@ -104,10 +104,19 @@ def test_glide_ratio_bounds():
 
 
 def test_several_steady_states_say_which_the_planner_uses():
-    f = [x for x in check_params(SEED, entry_airspeed_m_s=12.0) if x.code == "equilibria-multiple"]
-    assert len(f) == 1 and f[0].mode == "climb"
-    assert "(stable)" in f[0].message and "(unstable)" in f[0].message and "the planner" in f[0].message
-    assert not [x for x in check_params(get_preset("calibrated")) if x.code == "equilibria-multiple"]
+    # an S-shaped lift curve (linear lift plus the induced-drag term) can give two stable glides at one pitch
+    s_curve = AeroCoefficients(Cd1=0.155, Cd2=0.68, CL1=0.59, CL2=1.83, CdL=17.9)
+    f = [x for x in check_params(dataclasses.replace(SEED, glide=s_curve), entry_airspeed_m_s=12.0)
+         if x.code == "equilibria-multiple"]
+    assert len(f) == 1 and f[0].mode == "glide"
+    assert f[0].message.count("(stable)") >= 2 and "the planner" in f[0].message and "settles at" in f[0].message
+    # a stable state beside an unstable one (the seed's climb set at pitch 0.54, throttle 0.4) is no ambiguity
+    from model.flight.steady import all_equilibria
+
+    roots = all_equilibria(mode_constants(SEED, "climb", np.array([0.54]), np.array([0.4])))[0]
+    assert [r[3] for r in roots] == [True, False]
+    for preset in ("seed-2018", "calibrated"):
+        assert not [x for x in check_params(get_preset(preset)) if x.code == "equilibria-multiple"]
 
 
 def test_negative_power_is_flagged():

@@ -19,7 +19,8 @@ zero), throttles in [0, 1], still air:
 * ``thrust-negative``: ``F_N < 0`` (the climb set);
 * ``glide-ratio-implausible``: the best still-air glide ratio outside :data:`GLIDE_RATIO_RANGE`, or no
   stable steady glide at all;
-* ``equilibria-multiple``: more than one steady state at a pitch (and throttle) in the range;
+* ``equilibria-multiple``: more than one stable steady state at a pitch (and throttle) in the range (an
+  unstable one beside a stable one is never reached, so it is no ambiguity);
 * ``power-negative``: the power model draws less than 0 W somewhere on throttle [0, 1].
 
 Checks of a plan's flown path (:func:`check_flight`): ``efficiency-over-1`` (the thrust's work along
@@ -42,7 +43,7 @@ import numpy as np
 from model.flight.dynamics import initial_state, mode_constants
 from model.flight.integrate import FastIntegrator, RunStatus
 from model.flight.params import AeroCoefficients, Params, Wind, validate_params
-from model.flight.steady import all_equilibria, best_glide
+from model.flight.steady import all_equilibria, steady_state
 
 __all__ = [
     "Finding",
@@ -163,21 +164,50 @@ def _aero_findings(mode: str, aero: AeroCoefficients, alpha_range: tuple[float, 
     return out
 
 
-def _glide_ratio_findings(still: Params, pitch_range: tuple[float, float]) -> list[Finding]:
+def _steady_roots(still: Params, mode: str, pitch_range: tuple[float, float],
+                  throttle_range: tuple[float, float]) -> tuple[np.ndarray, np.ndarray, list]:
+    """Every steady state at the checked pitches (and throttles of the climb): pitches, throttles, roots."""
+    if mode == "glide":
+        pitches, throttles = np.linspace(*pitch_range, 121), np.zeros(121)
+    else:
+        pp, tt = np.meshgrid(np.linspace(*pitch_range, 31), np.linspace(*throttle_range, 6), indexing="ij")
+        pitches, throttles = pp.ravel(), tt.ravel()
+    return pitches, throttles, all_equilibria(mode_constants(still, mode, pitches, throttles))
+
+
+def _glide_ratio_findings(still: Params, pitches: np.ndarray, roots: list) -> list[Finding]:
     lo, hi = GLIDE_RATIO_RANGE
-    bg = best_glide(still, pitch_range)
-    if not bg.exists:
+    # the best still-air glide over the checked pitches, from the steady states the planner would use
+    slope = np.full(pitches.size, np.nan)
+    for i, r in enumerate(roots):
+        stable = [x for x in r if x[3]]
+        if stable:
+            _, u, w, _ = min(stable, key=lambda x: abs(x[0]))
+            vx = math.cos(pitches[i]) * u + math.sin(pitches[i]) * w
+            if vx > 0:
+                slope[i] = (math.sin(pitches[i]) * u - math.cos(pitches[i]) * w) / vx
+    descending = np.isfinite(slope) & (slope < 0)
+    if not descending.any():
         return [Finding("glide", "glide-ratio-implausible", (
-            f"The glide set has no stable steady glide at any pitch in [{pitch_range[0]:.3f}, {pitch_range[1]:.3f}] "
-            "rad: it cannot glide."))]
-    ratio = bg.glide_ratio
+            f"The glide set has no stable steady glide at any pitch in [{pitches[0]:.3f}, {pitches[-1]:.3f}] rad: "
+            "it cannot glide."))]
+    k = int(np.argmax(np.where(descending, slope, -np.inf)))
+    # one zoom of 21 pitches between the neighbours of the best checked pitch resolves it to 1e-3 rad
+    near = steady_state(still, "glide", np.linspace(pitches[max(k - 1, 0)], pitches[min(k + 1, pitches.size - 1)], 21))
+    score = np.where(near.stable & np.isfinite(near.slope) & (near.slope < 0), near.slope, -np.inf)
+    j = int(np.argmax(score))
+    if score[j] >= slope[k]:
+        best_slope, pitch, speed = float(near.slope[j]), float(near.pitch_rad[j]), float(near.airspeed_m_s[j])
+    else:
+        best_slope, pitch, speed = float(slope[k]), float(pitches[k]), math.nan
+    ratio = -1.0 / best_slope
     if lo <= ratio <= hi:
         return []
     which = (f"above {hi:g}, more than a clean wing of the Robird's aspect ratio (6.5) can give" if ratio > hi else
              f"below {lo:g}, steeper than a body that lifts at all")
     return [Finding("glide", "glide-ratio-implausible", (
-        f"The glide set's best still-air glide ratio is {ratio:.2f} (pitch {bg.pitch_rad:+.3f} rad, "
-        f"{bg.airspeed_m_s:.1f} m/s), {which}."))]
+        f"The glide set's best still-air glide ratio is {ratio:.2f} (pitch {pitch:+.3f} rad"
+        + (f", {speed:.1f} m/s" if math.isfinite(speed) else "") + f"), {which}."))]
 
 
 def _settles_at(params: Params, mode: str, pitch: float, throttle: float, airspeed: float) -> float:
@@ -189,15 +219,12 @@ def _settles_at(params: Params, mode: str, pitch: float, throttle: float, airspe
     return float(np.arctan2(sol.y_end[1, 0], sol.y_end[0, 0]))
 
 
-def _equilibria_findings(still: Params, mode: str, pitch_range: tuple[float, float],
-                         throttle_range: tuple[float, float], entry_airspeed: float | None) -> list[Finding]:
-    if mode == "glide":
-        pitches, throttles = np.linspace(*pitch_range, 61), np.zeros(61)
-    else:
-        pp, tt = np.meshgrid(np.linspace(*pitch_range, 41), np.linspace(*throttle_range, 6), indexing="ij")
-        pitches, throttles = pp.ravel(), tt.ravel()
-    roots = all_equilibria(mode_constants(still, mode, pitches, throttles))
-    multi = [i for i, r in enumerate(roots) if len(r) > 1]
+def _equilibria_findings(still: Params, mode: str, pitches: np.ndarray, throttles: np.ndarray, roots: list,
+                         entry_airspeed: float | None) -> list[Finding]:
+    # An unstable equilibrium beside a stable one (near the stall every wing has one) is no ambiguity: the
+    # least disturbance leaves it, so the bird settles at the stable one the planner uses. Only several
+    # stable states leave open which one a flight reaches.
+    multi = [i for i, r in enumerate(roots) if sum(x[3] for x in r) > 1]
     if not multi:
         return []
     i = multi[0]
@@ -205,26 +232,22 @@ def _equilibria_findings(still: Params, mode: str, pitch_range: tuple[float, flo
     states = "; ".join(f"alpha {a:+.3f} rad at {math.hypot(u, w):.1f} m/s ({'stable' if s else 'unstable'})"
                        for a, u, w, s in roots[i])
     stable = [r for r in roots[i] if r[3]]
-    if len(stable) <= 1:
-        why = ("the planner's steady searches use the stable one; the others are unstable, so a flight that "
-               "leaves them by the least disturbance never settles there.") if stable else (
-              "none is stable, so the planner finds no steady flight there and flies the path by simulation alone.")
-    else:
-        used = min(stable, key=lambda r: abs(r[0]))
-        why = (f"the planner's steady searches use the stable one of smallest |alpha| ({used[0]:+.3f} rad)")
-        if entry_airspeed is not None:
-            got = _settles_at(still, mode, float(pitches[i]), float(throttles[i]), entry_airspeed)
-            if math.isfinite(got):
-                reached = min(stable, key=lambda r: abs(r[0] - got))
-                same = "the same one" if reached is used else "a different one: the steady slopes may not be flown"
-                why += f"; entered level at {entry_airspeed:g} m/s the bird settles at {got:+.3f} rad, {same}."
-            else:
-                why += f"; entered level at {entry_airspeed:g} m/s the bird stalls or reverses before it settles."
+    used = min(stable, key=lambda r: abs(r[0]))
+    why = f"the planner's steady searches (best glide, maximum climb) use the stable one of smallest |alpha| ({used[0]:+.3f} rad)"
+    if entry_airspeed is not None:
+        got = _settles_at(still, mode, float(pitches[i]), float(throttles[i]), entry_airspeed)
+        if math.isfinite(got):
+            reached = min(stable, key=lambda r: abs(r[0] - got))
+            same = ("the same one" if reached is used else
+                    "a different one: the steady slopes the planner uses may not be the ones flown")
+            why += f"; entered level at {entry_airspeed:g} m/s the bird settles at {got:+.3f} rad, {same}."
         else:
-            why += "; which one the bird reaches depends on how it enters the mode."
+            why += f"; entered level at {entry_airspeed:g} m/s the bird stalls or reverses before it settles."
+    else:
+        why += "; which one the bird reaches depends on how it enters the mode."
     n = len(pitches)
     return [Finding(mode, "equilibria-multiple", (
-        f"The {mode} set has several steady states at {len(multi)} of {n} checked "
+        f"The {mode} set has several stable steady states at {len(multi)} of {n} checked "
         f"{'pitches' if mode == 'glide' else '(pitch, throttle) pairs'}, e.g. {where}: {states}; {why}"))]
 
 
@@ -246,9 +269,10 @@ def _set_findings(params: Params, power_model, alpha_range, pitch_range, throttl
     out: list[Finding] = []
     for mode in _MODES:
         out += _aero_findings(mode, params.aero(mode), alpha_range)
-    out += _glide_ratio_findings(still, pitch_range)
+    steady = {mode: _steady_roots(still, mode, pitch_range, throttle_range) for mode in _MODES}
+    out += _glide_ratio_findings(still, steady["glide"][0], steady["glide"][2])
     for mode in _MODES:
-        out += _equilibria_findings(still, mode, pitch_range, throttle_range, entry_airspeed)
+        out += _equilibria_findings(still, mode, *steady[mode], entry_airspeed)
     if power_model is not None:
         out += _power_findings(power_model)
     return tuple(out)

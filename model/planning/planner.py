@@ -506,6 +506,7 @@ def plan(
     integrator: str | Integrator = "fast",
     refine: bool = True,
     trajectories: bool = True,
+    checks: bool = True,
 ) -> PlanResult:
     """Plan the least-energy climb-glide path from A to B (seed chapter 4).
 
@@ -521,6 +522,10 @@ def plan(
         Also refine the best grid node to the continuous optimum.
     trajectories : bool
         Sample the flight of every ok candidate.
+    checks : bool
+        Run the physical checks of the set and of the flown plan (``PlanResult.findings``). A new
+        coefficient set's checks cost about a fifth of its plan; studies skip them for the variants
+        and draws whose findings they do not report.
 
     Returns
     -------
@@ -547,7 +552,7 @@ def plan(
         return PlanResult(scenario=scenario, params=params, kind=kind, best=best, candidates=list(candidates), glide=glide,
                           steepest_glide=steep, max_climb=climb_lim, goal_slope=goal_slope, mirrored=sign < 0,
                           refined=refined, warnings=list(warnings), integrator=integ.name,
-                          findings=_plan_findings(scenario, params, kind, best, refined, glide),
+                          findings=_plan_findings(scenario, params, kind, best, refined, glide) if checks else [],
                           elapsed_s=time.perf_counter() - t_start)
 
     if dx == 0:

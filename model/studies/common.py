@@ -263,18 +263,19 @@ class Solved:
 
 
 def solve(scenario: Scenario, params: Params, powers: tuple[str, ...], refine: bool, integrator: str,
-          progress: Progress | None = None) -> Solved:
+          progress: Progress | None = None, checks: bool = True) -> Solved:
     """Plan ``params`` once for the grid optima of all ``powers``; refine each power model if asked.
 
     Inputs are taken as validated (:func:`check_study_inputs`). ``progress`` counts the plan and, with
-    ``refine``, the refinement of every further power model.
+    ``refine``, the refinement of every further power model. ``checks`` runs the physical checks
+    (:attr:`Solved.findings`; off for variants whose findings a study does not report).
     """
     models = power_models(scenario, powers)
     total = len(powers) if refine else 1
     if progress:
         progress(0, total)
     base = plan(dataclasses.replace(scenario, power=powers[0]), params, integrator=integrator, refine=refine,
-                trajectories=False)
+                trajectories=False, checks=checks)
     if progress:
         progress(1, total)
     grid = grid_optima(base, models)  # every power model from this one plan

@@ -230,7 +230,7 @@ def monte_carlo(
     valid = np.array([p is not None for p in sample_params], dtype=bool)
 
     def job(p: Params | None):
-        return None if p is None else solve(scenario, p, powers, False, integrator)
+        return None if p is None else solve(scenario, p, powers, False, integrator, checks=False)
 
     solved = run_all([lambda p=base_params: job(p)] + [lambda p=p: job(p) for p in sample_params], workers, progress)
     energy, thrust, pitch = _grid_optimum_arrays(solved[1:], powers)

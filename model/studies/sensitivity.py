@@ -330,7 +330,9 @@ def sensitivity_study(
     t0 = time.perf_counter()
     scenario, params, powers, workers = check_study_inputs(scenario, params, powers, workers)
     variants, variant_params = _variants(params, coefficients, changes_pct)
-    jobs = [lambda p=p: solve(scenario, p, powers, refine, integrator) for p in [params, *variant_params]]
+    # only the unchanged set's findings are reported: the variants skip the physical checks
+    jobs = [lambda p=p, c=(i == 0): solve(scenario, p, powers, refine, integrator, checks=c)
+            for i, p in enumerate([params, *variant_params])]
     solved = run_all(jobs, workers, progress)
     base_solved, var_solved = solved[0], solved[1:]
     base_rows = _rows_for(base_solved, None, params, powers, refine, None)
