@@ -2,9 +2,10 @@
 
 * ``seed-2018``: the report's selected glide and climb sets (sections 3.2.1 and 3.2.2), exactly as
   printed, with the documented airframe of :class:`model.flight.params.Airframe`;
-* ``calibrated``: the seed's glide set and a climb set refitted to Table 4.1, read from
-  ``model/data/calibrated.csv`` (written by ``python -m model.logs.calibration --write``, which fits;
-  reading it here needs only the file, so this module imports nothing beyond :mod:`model.flight.params`).
+* ``calibrated`` (the default, :data:`DEFAULT_PRESET`): the seed's glide set and a climb set refitted
+  to Table 4.1, read from ``model/data/calibrated.csv`` (written by ``python -m model.logs.calibration
+  --write``, which fits; reading it here needs only the file, so this module imports nothing beyond
+  :mod:`model.flight.params`).
 
 Presets are built on first use and cached; :func:`register_preset` adds one at run time (a fitted set
 loaded by the dashboard, say).
