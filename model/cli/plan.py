@@ -1,4 +1,9 @@
-"""``robird plan``: the least-energy climb-glide plan from A to B, as a table or JSON."""
+"""``robird plan``: the least-energy climb-glide plan from A to B, as a table or JSON.
+
+With ``--home`` the leg is put on the map (:mod:`model.planning.geo`), ``--wind-speed``/``--wind-from``
+give the wind as a forecast does (:mod:`model.planning.wind`), and ``--export`` writes the mission
+files for ArduPlane (:mod:`model.planning.mission`, :mod:`model.planning.export`).
+"""
 
 from __future__ import annotations
 
@@ -6,8 +11,19 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 
-from model.cli.options import add_scenario_options, fmt, params_with_wind, scenario_from_args
+from model.cli.options import (
+    CliError,
+    add_leg_options,
+    add_scenario_options,
+    fmt,
+    leg_from_args,
+    params_with_wind,
+    scenario_from_args,
+    wind_by_direction_from_args,
+)
+from model.flight.presets import DEFAULT_PRESET
 
 __all__ = ["register", "format_plan"]
 
@@ -17,16 +33,93 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     scenario = scenario_from_args(args)
     params = params_with_wind(args)
+    leg = leg_from_args(args)
+    if leg is not None:
+        scenario = leg.scenario(scenario)
+    wind = wind_by_direction_from_args(args, params)
+    track = leg.bearing_deg if leg is not None else args.heading
+    if wind is not None:
+        params = _with_wind_along(wind, track, params, scenario)
+    exports = _export_formats(args, leg)
     if args.reference:
         print(f"planning {scenario.grid.n_pitch * scenario.grid.n_thrust} candidates with the reference "
               "integrator (about 0.4 s each) ...", file=sys.stderr)
     result = plan(scenario, params, integrator="reference" if args.reference else "fast", refine=not args.no_refine,
                   trajectories=args.trajectories)
+    extra = _leg_outputs(args, result, leg, wind, track, exports)
     if args.json:
-        print(json.dumps(result.to_dict(trajectories=args.trajectories), indent=2))
+        print(json.dumps({**result.to_dict(trajectories=args.trajectories), **extra["json"]}, indent=2))
         return 0 if result.best is not None else 3
-    print(format_plan(result))
+    print("\n".join([format_plan(result)] + extra["lines"]))
     return 0 if result.best is not None else 3
+
+
+def _with_wind_along(wind, track: float, params, scenario):
+    """``params`` with the along-track wind; refuses a crosswind the Robird cannot hold the track in."""
+    from model.flight.params import validate_params
+    from model.flight.steady import best_glide
+    from model.planning.wind import check_crosswind
+
+    params = validate_params(wind.applied_to(params, track))
+    speeds = {"initial airspeed": scenario.airspeed_m_s}
+    glide = best_glide(params, tuple(scenario.glide_pitch_range_rad))
+    if glide.exists:
+        speeds["best-glide airspeed"] = glide.airspeed_m_s
+    check_crosswind(wind, track, speeds, name="--wind-speed")
+    return params
+
+
+def _export_formats(args: argparse.Namespace, leg) -> list[str]:
+    from model.planning.export import check_export_path
+
+    if not args.export:
+        return []
+    if leg is None:
+        raise CliError("--export: needs --home LAT LON [ALT] with --heading DEG or --goal-geo LAT LON ALT, "
+                       "to place the leg on the map")
+    return [check_export_path(path, "--export") for path in args.export]
+
+
+def _leg_outputs(args: argparse.Namespace, result, leg, wind, track, exports: list[str]) -> dict:
+    """The leg, the crosswind, the mission and the written files: report lines and JSON keys."""
+    from model.planning.wind import crosswind_report
+
+    lines: list[str] = []
+    out: dict = {}
+    if leg is not None:
+        lines += ["", f"  leg: {leg.describe()}"]
+        out["leg"] = leg.to_dict()
+    cross = None
+    if wind is not None:
+        cross = crosswind_report(result, wind, track)
+        lines += [""] + [f"  {line}" for line in cross.describe()] + [f"  warning: {w}" for w in cross.warnings]
+        out["crosswind"] = cross.to_dict()
+    if not exports:
+        return {"lines": lines, "json": out}
+    from model.planning.export import export_text
+    from model.planning.mission import ardupilot_mission
+    from model.planning.soaring import soaring_polar
+
+    if result.best is None:
+        raise CliError(f"--export: the plan has no path to export ({result.kind}): {result.warnings[-1] if result.warnings else ''}")
+    if cross is not None and not cross.possible:
+        raise CliError(f"--wind-speed: {cross.warnings[0]}")
+    mission = ardupilot_mission(result, leg)
+    polar = soaring_polar(result.params) if ".param" in exports else None
+    source = args.params or f"preset {args.preset or DEFAULT_PRESET}"
+    written = []
+    for path in args.export:
+        Path(path).write_text(export_text(path, mission, polar, source=source), encoding="utf-8")
+        written.append(str(path))
+    lines += [""] + [f"  {line}" for line in mission.describe()]
+    out["mission"] = [{"command": it.command, "frame": it.frame, "params": list(it.params), "label": it.label}
+                      for it in mission.items]
+    if polar is not None:
+        lines += [""] + [f"  {line}" for line in polar.describe()]
+        out["soaring_polar"] = polar.to_dict()
+    lines += [""] + [f"  wrote {p}" for p in written]
+    out["exported"] = written
+    return {"lines": lines, "json": out}
 
 
 def format_plan(result) -> str:
@@ -74,6 +167,7 @@ def format_plan(result) -> str:
 def register(sub) -> None:
     p = sub.add_parser("plan", help="plan the least-energy climb-glide path from A to B")
     add_scenario_options(p)
+    add_leg_options(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--no-refine", action="store_true", help="skip the continuous refinement of the best node")
     p.add_argument("--trajectories", action="store_true", help="include sampled trajectories in --json")
