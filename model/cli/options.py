@@ -132,8 +132,11 @@ def leg_from_args(args: argparse.Namespace):
     except ValueError as exc:
         msg = str(exc)
         flags = _LEG_FLAGS + (("goal altitude", "--goal" if args.goal_geo is None else "--goal-geo"),)
-        flag = next((f for prefix, f in flags if msg.startswith(prefix)), "--home")
-        raise CliError(f"{flag}: {msg}") from None
+        flag = next((f for prefix, f in flags if msg.startswith(prefix)), None)
+        if flag is None:
+            raise CliError(f"--home: {msg}") from None
+        # the flag replaces the model's name for the argument
+        raise CliError(f"{flag}: {msg.split(': ', 1)[-1]}") from None
 
 
 def wind_by_direction_from_args(args: argparse.Namespace, params: Params):

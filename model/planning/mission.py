@@ -39,7 +39,6 @@ import numpy as np
 from model.flight.steady import steady_state
 from model.planning.geo import GeoLeg
 from model.planning.result import PlanResult
-from model.planning.wind import flown_candidate
 
 __all__ = [
     "MAV_CMD_NAV_WAYPOINT",
@@ -156,7 +155,7 @@ def ardupilot_mission(result: PlanResult, leg: GeoLeg) -> Mission:
         ``result``: it has no path to fly (unreachable, or no candidate reaches the goal), or it was
         not planned for this leg.
     """
-    cand = flown_candidate(result)
+    cand = result.flown
     if cand is None or cand.trajectory is None:
         raise ValueError(f"result: the plan has no path to fly ({result.kind}"
                          f"{': ' + result.warnings[-1] if result.warnings else ''})")

@@ -142,6 +142,13 @@ class PlanResult:
     def reachable(self) -> bool:
         return self.kind != "unreachable"
 
+    @property
+    def flown(self) -> Candidate | None:
+        """The candidate the plan would fly: the refined optimum when there is one, else the best node."""
+        if self.refined is not None and self.refined.candidate.trajectory is not None:
+            return self.refined.candidate
+        return self.best
+
     def energy_grid(self) -> np.ndarray:
         """Energy [J] over (pitch, thrust), shape (n_pitch, n_thrust); NaN where not ok."""
         g = self.scenario.grid

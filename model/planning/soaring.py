@@ -176,7 +176,7 @@ class SoaringPolar:
                 "best_glide_sink_ardupilot_m_s": self.best_glide_sink_ardupilot_m_s}
 
 
-def soaring_polar(params: Params, n_fit: int = 64, n_check: int = 61) -> SoaringPolar:
+def soaring_polar(params: Params, n_fit: int = 64, n_check: int = 129) -> SoaringPolar:
     """ArduPilot's soaring polar of ``params``' glide set, fitted and checked (still air).
 
     Parameters
@@ -186,7 +186,8 @@ def soaring_polar(params: Params, n_fit: int = 64, n_check: int = 61) -> Soaring
     n_fit : int
         Airspeeds of the least-squares fit, uniform over the flyable range.
     n_check : int
-        Pitches of the check against :func:`model.flight.steady.steady_state`.
+        Airspeeds of the check against :func:`model.flight.steady.steady_state`, uniform over the
+        range (each solved there at the pitch that holds it).
 
     Raises
     ------
@@ -205,9 +206,12 @@ def soaring_polar(params: Params, n_fit: int = 64, n_check: int = 61) -> Soaring
     # sink = CD0 (V^3 / K) + B (K / V): linear least squares, uniform in airspeed
     a = np.stack([v**3 / K, K / v], axis=1)
     (cd0, b), *_ = np.linalg.lstsq(a, sink, rcond=None)
-    # the check: the model's own equilibrium solver over the pitches that span the fitted speeds
-    ss = steady_state(params, "glide", np.linspace(pitch.min(), pitch.max(), n_check))
-    keep = ss.stable & np.isfinite(ss.vh) & (ss.airspeed_m_s >= v.min() - 1e-9) & (ss.airspeed_m_s <= v.max() + 1e-9)
+    # the check: the model's own equilibrium solver at the pitches that hold a finer grid of speeds
+    # uniform over the range (a grid uniform in pitch would leave out the slow end, where the
+    # airspeed changes fastest with the pitch)
+    check_pitch, _ = steady_glide_polar(params, np.linspace(v.min(), v.max(), n_check))
+    ss = steady_state(params, "glide", check_pitch[np.isfinite(check_pitch)])
+    keep = ss.stable & np.isfinite(ss.vh) & (ss.airspeed_m_s >= v.min() - 1e-6) & (ss.airspeed_m_s <= v.max() + 1e-6)
     v_ss, sink_ss = ss.airspeed_m_s[keep], -ss.vh[keep]
     err = ardupilot_sink_rate_m_s(K, cd0, b, v_ss) - sink_ss
     bg = best_glide(params)

@@ -24,8 +24,7 @@ import numpy as np
 from model.flight.params import Params, Wind, finite_float
 from model.planning.result import PlanResult, json_float
 
-__all__ = ["WindByDirection", "Crab", "crab", "check_crosswind", "CrosswindReport", "crosswind_report",
-           "flown_candidate"]
+__all__ = ["WindByDirection", "Crab", "crab", "check_crosswind", "CrosswindReport", "crosswind_report"]
 
 
 @dataclass(frozen=True)
@@ -184,15 +183,8 @@ class CrosswindReport:
                 "possible": self.possible, "warnings": list(self.warnings)}
 
 
-def flown_candidate(result: PlanResult):
-    """The candidate a plan would fly: the refined optimum when there is one, else the best grid node."""
-    if result.refined is not None and result.refined.candidate.trajectory is not None:
-        return result.refined.candidate
-    return result.best
-
-
 def crosswind_report(result: PlanResult, wind: WindByDirection, track_deg: float) -> CrosswindReport:
-    """The crab along the flight ``result`` would fly (:func:`flown_candidate`) in ``wind``.
+    """The crab along the flight ``result`` would fly (:attr:`PlanResult.flown`) in ``wind``.
 
     The plan must have been made with ``wind``'s along-track part (:meth:`WindByDirection.applied_to`):
     the horizontal airspeed is the trajectory's ground speed minus that tailwind.
@@ -200,7 +192,7 @@ def crosswind_report(result: PlanResult, wind: WindByDirection, track_deg: float
     wind = wind.validated()
     along, cross = wind.components(finite_float("track_deg", track_deg))
     glide = crab(result.glide.airspeed_m_s, cross) if result.glide.exists else crab(math.nan, cross)
-    cand = flown_candidate(result)
+    cand = result.flown
     tr = None if cand is None else cand.trajectory
     if tr is None or tr.t_s.size < 2:
         v_air = np.array([glide.airspeed_m_s])

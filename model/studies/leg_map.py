@@ -14,7 +14,6 @@ import plotly.graph_objects as go
 
 from model.planning.geo import GeoLeg
 from model.planning.result import PlanResult
-from model.planning.wind import flown_candidate
 
 __all__ = ["MAP_STYLE", "make_leg_map_figure"]
 
@@ -44,7 +43,7 @@ def make_leg_map_figure(leg: GeoLeg, result: PlanResult | None = None, title: st
     lat_ab, lon_ab = leg.locate(np.linspace(0.0, leg.distance_m, 33))
     fig.add_trace(go.Scattermap(lat=lat_ab, lon=lon_ab, mode="lines", name="track A-B",
                                 line=dict(width=2, color="#7f7f7f"), hoverinfo="skip"))
-    cand = None if result is None else flown_candidate(result)
+    cand = None if result is None else result.flown
     tr = None if cand is None else cand.trajectory
     points = [("A (home)", 0.0, leg.start_alt_m)]
     if tr is not None:
