@@ -165,7 +165,7 @@ class SoaringPolar:
             f"ArduPilot soaring polar: SOAR_POLAR_K {self.K:.3f}, SOAR_POLAR_CD0 {self.CD0:.5f}, SOAR_POLAR_B {self.B:.5f}",
             f"  ArduPilot's sink rate against the model's {self.n_checked} steady glides at {lo:.1f}-{hi:.1f} m/s: "
             f"max |difference| {self.max_error_m_s:.3f} m/s ({100 * self.max_rel_error:.1f} %), RMS {self.rms_error_m_s:.3f} m/s",
-            f"  at the best glide ({self.best_glide_airspeed_m_s:.1f} m/s): model {self.best_glide_sink_m_s:.3f} m/s, "
+            f"  at the still-air best glide ({self.best_glide_airspeed_m_s:.1f} m/s): model {self.best_glide_sink_m_s:.3f} m/s, "
             f"ArduPilot {self.best_glide_sink_ardupilot_m_s:.3f} m/s",
         ] + [f"  warning: {w}" for w in self.out_of_documented_range()]
 
