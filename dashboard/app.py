@@ -395,9 +395,9 @@ class ClientApp:
         try:
             log = load_log(content, name=name)
         except ImportError:
-            self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.loader).")
+            self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.load_log).")
             return
-        except ValueError as exc:  # model.logs.loader.LogError names the file, the column and the row
+        except ValueError as exc:  # model.logs.LogError names the file, the column and the row
             self.notify("Log rejected", str(exc))
             return
         self.session.add_log(log)
@@ -444,7 +444,7 @@ class ClientApp:
             self.notify("Busy", f"{s.job_name} is still running.", color="yellow")
 
     def run_study(self) -> None:
-        from model.studies import all_studies as studies
+        from model.studies import sensitivity as studies
 
         s, p = self.session, self.panels
         inputs = s.inputs

@@ -90,7 +90,7 @@ class Frame:
     overlay: LogOverlay | None = None
     overlay_error: str | None = None
     baseline: PlanResult | None = None  # the plan with the unchanged coefficient set (live sensitivity)
-    thrust: Any = None  # model.studies.all_studies.ThrustStudy of the current flight model (figures 4.8-4.10)
+    thrust: Any = None  # model.studies.thrust.ThrustStudy of the current flight model (figures 4.8-4.10)
     plan_ms: float = math.nan
     t_input: float = math.nan  # perf_counter() when the newest input arrived
     stale: Callable[[], bool] = lambda: False  # a newer input is waiting: the view may stop drawing details
@@ -230,7 +230,7 @@ class Session:
         return name
 
     def add_log(self, log: Any, overlay: bool = True) -> str:
-        """Keep a loaded :class:`model.logs.loader.FlightLog` under its name; overlay it by default."""
+        """Keep a loaded :class:`model.logs.FlightLog` under its name; overlay it by default."""
         name = str(getattr(log, "name", None) or f"log {len(self.logs) + 1}")
         with self._cond:
             self.logs[name] = log
@@ -374,7 +374,7 @@ class Session:
         """The thrust study of the current flight model (one plan without trajectories, grid optimum)."""
         if frame.result is None or frame.result.kind != "climb-glide" or frame.error:
             return
-        from model.studies.all_studies import thrust_study
+        from model.studies.thrust import thrust_study
 
         key = (inputs.scenario(), inputs.params)
         if self._thrust_cache is None or self._thrust_cache[0] != key:
@@ -431,12 +431,12 @@ class Session:
 
 
 # --------------------------------------------------------------------------------------------------
-# flight logs (through model.logs.loader / model.logs.identify)
+# flight logs (through model.logs.load_log / model.logs.identify)
 
 
 def load_log(content: bytes | str, name: str | None = None) -> Any:
-    """Check and load a CSV flight log with the model's loader (raises ``model.logs.loader.LogError``)."""
-    from model.logs.loader import load_log as _load
+    """Check and load a CSV flight log with the model's loader (raises ``model.logs.LogError``)."""
+    from model.logs import load_log as _load
 
     return _load(content, name=name, max_bytes=MAX_UPLOAD_BYTES)
 
