@@ -14,7 +14,7 @@ import pytest
 
 from model.flight.presets import get_preset
 from model.planning.geo import GeoLeg
-from model.planning.mission import ardupilot_mission
+from model.planning.ardupilot_mission import ardupilot_mission
 from model.planning.planner import plan
 from model.planning.scenario import Grid, Scenario
 from model.studies.leg_map import make_leg_map_figure

@@ -104,7 +104,10 @@ _LEG_FLAGS = (("home ", "--home"), ("goal latitude", "--goal-geo"), ("goal longi
 
 
 def leg_from_args(args: argparse.Namespace):
-    """The :class:`~model.planning.geo.GeoLeg` of ``--home`` with ``--heading`` or ``--goal-geo`` (None without ``--home``)."""
+    """The :class:`~model.planning.geo.GeoLeg` of ``--home`` with ``--heading`` or ``--goal-geo``.
+
+    None without ``--home``; a :class:`CliError` names the flag of a bad value.
+    """
     from model.planning.geo import GeoLeg
 
     if args.home is None:

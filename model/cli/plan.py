@@ -2,7 +2,7 @@
 
 With ``--home`` the leg is put on the map (:mod:`model.planning.geo`), ``--wind-speed``/``--wind-from``
 give the wind as a forecast does (:mod:`model.planning.wind`), and ``--export`` writes the mission
-files for ArduPlane (:mod:`model.planning.mission`, :mod:`model.planning.export`).
+files for ArduPlane (:mod:`model.planning.ardupilot_mission`, :mod:`model.planning.export`).
 """
 
 from __future__ import annotations
@@ -97,11 +97,12 @@ def _leg_outputs(args: argparse.Namespace, result, leg, wind, track, exports: li
     if not exports:
         return {"lines": lines, "json": out}
     from model.planning.export import export_text
-    from model.planning.mission import ardupilot_mission
+    from model.planning.ardupilot_mission import ardupilot_mission
     from model.planning.soaring import soaring_polar
 
     if result.best is None:
-        raise CliError(f"--export: the plan has no path to export ({result.kind}): {result.warnings[-1] if result.warnings else ''}")
+        why = result.warnings[-1] if result.warnings else "no candidate reaches the goal"
+        raise CliError(f"--export: the plan has no path to export ({result.kind}): {why}")
     if cross is not None and not cross.possible:
         raise CliError(f"--wind-speed: {cross.warnings[0]}")
     mission = ardupilot_mission(result, leg)

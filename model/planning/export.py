@@ -9,7 +9,7 @@
   COMMAND P1 P2 P3 P4 LAT LON ALT AUTOCONTINUE``, index 0 being home (frame 0, AMSL altitude);
 * ``.param``: ArduPilot's soaring parameters (``NAME,VALUE`` lines, ``#`` comments, as ArduPilot's
   own parameter files): ``SOAR_ENABLE``, the polar (:mod:`model.planning.soaring`) and the throttle
-  band of the mission (:mod:`model.planning.mission`).
+  band of the mission (:mod:`model.planning.ardupilot_mission`).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import json
 import math
 from pathlib import Path
 
-from model.planning.mission import MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_RELATIVE_ALT, Mission
+from model.planning.ardupilot_mission import MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_RELATIVE_ALT, Mission
 from model.planning.soaring import SoaringPolar
 
 __all__ = ["EXPORT_FORMATS", "qgc_plan_text", "qgc_wpl_text", "soaring_param_text", "export_text",
