@@ -76,7 +76,7 @@ def add_leg_options(p: argparse.ArgumentParser) -> None:
     from model.planning.geo import ALT_REFS
 
     g = p.add_argument_group("the leg on the map, wind by direction, export to the autopilot")
-    g.add_argument("--home", nargs="+", type=float, metavar="LAT LON [ALT]", default=None,
+    g.add_argument("--home", nargs="+", type=float, metavar=("LAT LON", "ALT"), default=None,
                    help="home, A's ground point: latitude and longitude [deg, WGS84] and its ground elevation "
                         "above mean sea level [m, default 0]; A flies at --start's altitude above it")
     track = g.add_mutually_exclusive_group()
