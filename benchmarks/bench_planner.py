@@ -2,6 +2,7 @@
 
     python benchmarks/bench_planner.py            # default 21 x 17 grid; the reference takes ~2.5 min
     python benchmarks/bench_planner.py --quick    # a 7 x 5 grid for a quick look
+    python benchmarks/bench_planner.py --no-reference   # the fast figures alone (no ratio), for A/B timing
 
 It plans one scenario with the reference integrator (solve_ivp RK45, rtol = atol = 1e-10, one call per
 candidate and per switch-time iterate, the seed's method) and with the fast one (compiled Rosenbrock
@@ -27,6 +28,7 @@ from model.flight import kernels  # noqa: E402
 from model.flight.dynamics import initial_state, jacobian_uw, mode_constants  # noqa: E402
 from model.flight.integrate import FastIntegrator  # noqa: E402
 from model.flight.params import Params  # noqa: E402
+from model.flight.presets import get_preset  # noqa: E402
 from model.planning.planner import Grid, Scenario, evaluate_candidates, plan  # noqa: E402
 
 
@@ -100,8 +102,11 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="7 x 5 grid instead of the default 21 x 17")
     ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--no-reference", action="store_true",
+                    help="skip the reference planner (~3 min): fast figures only, no ratio or agreement")
+    ap.add_argument("--preset", default="seed-2018", help="coefficient set (default %(default)s, the README's figures)")
     args = ap.parse_args()
-    params = Params()
+    params = get_preset(args.preset)
     grid = Grid(n_pitch=7, n_thrust=5) if args.quick else Grid()
     scenario = Scenario(grid=grid)
     n = grid.n_pitch * grid.n_thrust
@@ -113,17 +118,24 @@ def main() -> int:
 
     print(f"scenario: A={scenario.start_m}, B={scenario.goal_m}, {scenario.airspeed_m_s} m/s, grid {grid.n_pitch} x "
           f"{grid.n_thrust} = {n} candidates, {scenario.power} power")
-    t = time.perf_counter()
-    ref = plan(scenario, params, integrator="reference", refine=False, trajectories=False)
-    t_ref = time.perf_counter() - t
     t_fast = _median_time(lambda: plan(scenario, params, refine=False, trajectories=False), args.repeats)
     fast = plan(scenario, params, refine=False, trajectories=False)
     t_full = _median_time(lambda: plan(scenario, params), args.repeats)
-
-    print(f"reference: {t_ref:8.2f} s  {n / t_ref:10.1f} candidates/s")
     print(f"fast:      {t_fast * 1e3:8.1f} ms {n / t_fast:10.1f} candidates/s  (median of {args.repeats})")
-    print(f"ratio fast/reference: {t_ref / t_fast:.0f} x")
     print(f"fast plan with refinement and every trajectory sampled: {t_full * 1e3:.1f} ms")
+    if not args.no_reference:
+        _compare_with_reference(scenario, params, fast, t_fast)
+    _surface_and_lockstep(scenario, params, args.repeats)
+    return 0
+
+
+def _compare_with_reference(scenario: Scenario, params: Params, fast, t_fast: float) -> None:
+    grid, n = scenario.grid, scenario.grid.n_pitch * scenario.grid.n_thrust
+    t = time.perf_counter()
+    ref = plan(scenario, params, integrator="reference", refine=False, trajectories=False)
+    t_ref = time.perf_counter() - t
+    print(f"reference: {t_ref:8.2f} s  {n / t_ref:10.1f} candidates/s")
+    print(f"ratio fast/reference: {t_ref / t_fast:.0f} x")
 
     both = [(a, b) for a, b in zip(fast.candidates, ref.candidates) if a.ok and b.ok]
     rel = [abs(a.energy_J - b.energy_J) / b.energy_J for a, b in both if b.energy_J > 0]
@@ -144,9 +156,11 @@ def main() -> int:
         print(f"  pitch {a.pitch_rad:+.3f} throttle {a.thrust:.3f}: fast {a.status!r}, reference {b.status!r}; "
               f"{'within' if at_boundary else 'NOT within'} 1 % of a reference boundary")
 
+
+def _surface_and_lockstep(scenario: Scenario, params: Params, repeats: int) -> None:
     surf = Scenario(grid=Grid(n_pitch=61, n_thrust=41))
     plan(surf, params, refine=False, trajectories=False)
-    t_surf = _median_time(lambda: plan(surf, params, refine=False, trajectories=False), max(3, args.repeats // 2))
+    t_surf = _median_time(lambda: plan(surf, params, refine=False, trajectories=False), max(3, repeats // 2))
     print(f"61 x 41 energy surface: {t_surf * 1e3:.0f} ms ({2501 / t_surf:.0f} candidates/s)")
 
     fi = FastIntegrator()
@@ -154,11 +168,10 @@ def main() -> int:
     c = mode_constants(params, "climb", p, th)
     y0 = initial_state(0.0, scenario.start_m[1], scenario.airspeed_m_s, p)
     x_goal = scenario.goal_m[0] - scenario.start_m[0]
-    t_kernel = _median_time(lambda: fi.solve(y0, c, 300.0, x_goal, record=False), args.repeats)
+    t_kernel = _median_time(lambda: fi.solve(y0, c, 300.0, x_goal, record=False), repeats)
     t_numpy, iters = _numpy_lockstep_climb(params, Scenario())
     print(f"climbs of the default grid, same Rosenbrock 4(3), rtol 1e-5: compiled {t_kernel * 1e3:.1f} ms, numpy lock step "
           f"{t_numpy * 1e3:.1f} ms ({iters} iterations): compiled is {t_numpy / t_kernel:.0f} x faster")
-    return 0
 
 
 if __name__ == "__main__":
