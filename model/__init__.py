@@ -15,8 +15,7 @@ They are loaded on first use, so ``import model`` stays cheap.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from model._lazy import lazy_exports
 
 __version__ = "0.1.0"
 
@@ -45,17 +44,4 @@ _PUBLIC = {
 }
 
 __all__ = sorted(_PUBLIC)
-
-
-def __getattr__(name: str) -> Any:
-    try:
-        module = _PUBLIC[name]
-    except KeyError:
-        raise AttributeError(f"module 'model' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_PUBLIC))
+__getattr__, __dir__ = lazy_exports(__name__, _PUBLIC)

@@ -17,39 +17,26 @@ so importing the package alone loads nothing heavy (no pandas, no scipy).
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from model._lazy import lazy_exports
 
 #: Public name -> the module of this package that defines it.
 _HOMES = {
-    "load_log": "load",
-    "READERS": "load",
-    "DEFAULT_MAX_BYTES": "load",
-    "LogError": "flight_log",
-    "FlightLog": "flight_log",
-    "Segment": "flight_log",
-    "SegmentOptions": "flight_log",
-    "SkippedSegment": "flight_log",
-    "FIELDS": "schema",
-    "UNITS": "schema",
-    "ALIASES": "schema",
-    "CANONICAL_HEADER": "schema",
-    "SCHEMA_MARKDOWN": "schema",
-    "parse_mapping": "schema",
-    "parse_units": "schema",
+    "load_log": ".load",
+    "READERS": ".load",
+    "DEFAULT_MAX_BYTES": ".load",
+    "LogError": ".flight_log",
+    "FlightLog": ".flight_log",
+    "Segment": ".flight_log",
+    "SegmentOptions": ".flight_log",
+    "SkippedSegment": ".flight_log",
+    "FIELDS": ".schema",
+    "UNITS": ".schema",
+    "ALIASES": ".schema",
+    "CANONICAL_HEADER": ".schema",
+    "SCHEMA_MARKDOWN": ".schema",
+    "parse_mapping": ".schema",
+    "parse_units": ".schema",
 }
 
 __all__ = list(_HOMES)
-
-
-def __getattr__(name: str) -> Any:
-    home = _HOMES.get(name)
-    if home is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{home}"), name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_exports(__name__, _HOMES)

@@ -27,36 +27,23 @@ first use, so importing the package stays cheap (no numpy, pandas, scipy or plot
 
 from __future__ import annotations
 
-import importlib
+from model._lazy import lazy_exports
 
 #: Module (in this package) that defines each public name.
 _MODULE_OF = {
-    **dict.fromkeys(("Progress", "DEFAULT_WORKERS", "Optimum"), "common"),
-    **dict.fromkeys(("EnergySurface", "energy_surface"), "surface"),
-    **dict.fromkeys(("ThrustStudy", "thrust_study"), "thrust"),
+    **dict.fromkeys(("Progress", "DEFAULT_WORKERS", "Optimum"), ".common"),
+    **dict.fromkeys(("EnergySurface", "energy_surface"), ".surface"),
+    **dict.fromkeys(("ThrustStudy", "thrust_study"), ".thrust"),
     **dict.fromkeys(("SEED_COEFFICIENTS", "SEED_CHANGES_PCT", "DEFAULT_CHANGES_PCT", "all_coefficients",
                      "parse_coefficient", "CoefficientChange", "SensitivityRow", "TornadoBar", "SensitivityStudy",
-                     "sensitivity_study", "tornado"), "sensitivity"),
-    **dict.fromkeys(("MonteCarloStudy", "monte_carlo", "monte_carlo_from_fit"), "monte_carlo_study"),
+                     "sensitivity_study", "tornado"), ".sensitivity"),
+    **dict.fromkeys(("MonteCarloStudy", "monte_carlo", "monte_carlo_from_fit"), ".monte_carlo_study"),
     **dict.fromkeys(("DEFAULT_BATTERY_WH", "MissionRow", "MissionSummary", "summarize_plan", "mission_summary"),
-                    "mission"),
+                    ".mission"),
     **dict.fromkeys(("POWER_COLOURS", "make_surface_figure", "make_thrust_figure", "make_shortcut_table_figure",
                      "make_sensitivity_table_figure", "make_tornado_figure", "make_monte_carlo_figure",
-                     "make_mission_figure", "figures_for", "html_page", "write_html"), "report"),
+                     "make_mission_figure", "figures_for", "html_page", "write_html"), ".report"),
 }
 
 __all__ = list(_MODULE_OF)
-
-
-def __getattr__(name: str):
-    module = _MODULE_OF.get(name)
-    if module is None:
-        # AttributeError also lets ``from model.studies import surface`` fall back to the submodule
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_MODULE_OF))
+__getattr__, __dir__ = lazy_exports(__name__, _MODULE_OF)
