@@ -98,7 +98,7 @@ def _all_roots(c: ModeConstants, n_scan: int) -> tuple[np.ndarray, np.ndarray, n
     _, d = drag_lift(a, sub)
     valid = (d > 0) & (sub.az0 > 0)  # u_b^2 = g cos(theta) / (k D) needs D > 0
     if valid.any():
-        # np.nonzero orders by scan row, so a root on a node follows its twin from the interval before
+        # a root on a scan node is bracketed by both intervals beside it: keep one of the twins
         dup = np.zeros(a.size, dtype=bool)
         order = np.lexsort((a, ci))
         same = (ci[order][1:] == ci[order][:-1]) & (np.abs(np.diff(a[order])) < 1e-9)

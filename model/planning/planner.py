@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from model.flight.checks import Finding, check_flight, check_grid_edge, check_params, drag_along_airspeed
 from model.flight.dynamics import (
     H_E,
     U_B,
@@ -52,7 +53,6 @@ from model.flight.integrate import (
     get_integrator,
     trajectory_from_states,
 )
-from model.flight.checks import Finding, check_flight, check_grid_edge, check_params, drag_along_airspeed
 from model.flight.params import Params, Wind, validate_params
 from model.flight.power import PowerModel
 from model.flight.presets import DEFAULT_PRESET, get_preset
