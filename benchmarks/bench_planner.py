@@ -2,6 +2,7 @@
 
     python benchmarks/bench_planner.py            # default 21 x 17 grid; the reference takes ~2.5 min
     python benchmarks/bench_planner.py --quick    # a 7 x 5 grid for a quick look
+    python benchmarks/bench_planner.py --no-reference   # the fast figures alone (no ratio), for A/B timing
 
 It plans one scenario with the reference integrator (solve_ivp RK45, rtol = atol = 1e-10, one call per
 candidate and per switch-time iterate, the seed's method) and with the fast one (compiled Rosenbrock
@@ -9,7 +10,12 @@ candidate and per switch-time iterate, the seed's method) and with the fast one 
 energy difference over candidates feasible in both, and the feasibility verdicts that differ (with
 whether each lies within 1 % of the grid's ranges of a verdict boundary of the reference). Then it
 times the 61 x 41 energy surface, and the climb of the default grid with the same Rosenbrock method
-advanced in lock step by numpy instead of compiled, the measurement behind the numba dependency.
+advanced in lock step by numpy instead of compiled, the measurement behind the numba dependency, and
+what the constraint check of every feasible path (minimum altitude, arrival airspeed) costs a plan of
+the seed's set and of the default preset.
+
+The grid is the seed's 21 x 17 over pitches -0.4 to 0.4 rad (the figures in the README's model
+section), not the default grid; the set is ``--preset`` (default seed-2018).
 """
 
 from __future__ import annotations
@@ -27,7 +33,10 @@ from model.flight import kernels  # noqa: E402
 from model.flight.dynamics import initial_state, jacobian_uw, mode_constants  # noqa: E402
 from model.flight.integrate import FastIntegrator  # noqa: E402
 from model.flight.params import Params  # noqa: E402
+from model.flight.presets import DEFAULT_PRESET, get_preset  # noqa: E402
+from model.planning import planner  # noqa: E402
 from model.planning.planner import Grid, Scenario, evaluate_candidates, plan  # noqa: E402
+from model.planning.scenario import SEED_2018_GRID, SEED_2018_PITCH_RANGE_RAD  # noqa: E402
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -100,9 +109,12 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="7 x 5 grid instead of the default 21 x 17")
     ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--no-reference", action="store_true",
+                    help="skip the reference planner (~3 min): fast figures only, no ratio or agreement")
+    ap.add_argument("--preset", default="seed-2018", help="coefficient set (default %(default)s, the README's figures)")
     args = ap.parse_args()
-    params = Params()
-    grid = Grid(n_pitch=7, n_thrust=5) if args.quick else Grid()
+    params = get_preset(args.preset)
+    grid = Grid(n_pitch=7, n_thrust=5, pitch_range_rad=SEED_2018_PITCH_RANGE_RAD) if args.quick else SEED_2018_GRID
     scenario = Scenario(grid=grid)
     n = grid.n_pitch * grid.n_thrust
 
@@ -113,17 +125,28 @@ def main() -> int:
 
     print(f"scenario: A={scenario.start_m}, B={scenario.goal_m}, {scenario.airspeed_m_s} m/s, grid {grid.n_pitch} x "
           f"{grid.n_thrust} = {n} candidates, {scenario.power} power")
-    t = time.perf_counter()
-    ref = plan(scenario, params, integrator="reference", refine=False, trajectories=False)
-    t_ref = time.perf_counter() - t
     t_fast = _median_time(lambda: plan(scenario, params, refine=False, trajectories=False), args.repeats)
     fast = plan(scenario, params, refine=False, trajectories=False)
     t_full = _median_time(lambda: plan(scenario, params), args.repeats)
-
-    print(f"reference: {t_ref:8.2f} s  {n / t_ref:10.1f} candidates/s")
     print(f"fast:      {t_fast * 1e3:8.1f} ms {n / t_fast:10.1f} candidates/s  (median of {args.repeats})")
-    print(f"ratio fast/reference: {t_ref / t_fast:.0f} x")
     print(f"fast plan with refinement and every trajectory sampled: {t_full * 1e3:.1f} ms")
+    if not args.no_reference:
+        _compare_with_reference(scenario, params, fast, t_fast)
+    _surface_and_lockstep(scenario, params, args.repeats)
+    for name, sc in (("seed-2018", scenario), (DEFAULT_PRESET, Scenario(grid=grid if args.quick else Grid()))):
+        with_c, without = _constraint_cost(sc, get_preset(name), args.repeats)
+        print(f"constraint check, {name} on a {sc.grid.n_pitch} x {sc.grid.n_thrust} grid: plan {with_c * 1e3:.1f} ms "
+              f"with it, {without * 1e3:.1f} ms without: {with_c / without:.2f} x")
+    return 0
+
+
+def _compare_with_reference(scenario: Scenario, params: Params, fast, t_fast: float) -> None:
+    grid, n = scenario.grid, scenario.grid.n_pitch * scenario.grid.n_thrust
+    t = time.perf_counter()
+    ref = plan(scenario, params, integrator="reference", refine=False, trajectories=False)
+    t_ref = time.perf_counter() - t
+    print(f"reference: {t_ref:8.2f} s  {n / t_ref:10.1f} candidates/s")
+    print(f"ratio fast/reference: {t_ref / t_fast:.0f} x")
 
     both = [(a, b) for a, b in zip(fast.candidates, ref.candidates) if a.ok and b.ok]
     rel = [abs(a.energy_J - b.energy_J) / b.energy_J for a, b in both if b.energy_J > 0]
@@ -144,21 +167,37 @@ def main() -> int:
         print(f"  pitch {a.pitch_rad:+.3f} throttle {a.thrust:.3f}: fast {a.status!r}, reference {b.status!r}; "
               f"{'within' if at_boundary else 'NOT within'} 1 % of a reference boundary")
 
-    surf = Scenario(grid=Grid(n_pitch=61, n_thrust=41))
+
+def _surface_and_lockstep(scenario: Scenario, params: Params, repeats: int) -> None:
+    surf = Scenario(grid=Grid(n_pitch=61, pitch_range_rad=SEED_2018_PITCH_RANGE_RAD, n_thrust=41))
     plan(surf, params, refine=False, trajectories=False)
-    t_surf = _median_time(lambda: plan(surf, params, refine=False, trajectories=False), max(3, args.repeats // 2))
+    t_surf = _median_time(lambda: plan(surf, params, refine=False, trajectories=False), max(3, repeats // 2))
     print(f"61 x 41 energy surface: {t_surf * 1e3:.0f} ms ({2501 / t_surf:.0f} candidates/s)")
 
     fi = FastIntegrator()
-    p, th = (a.ravel() for a in np.meshgrid(Grid().pitches(), Grid().thrusts(), indexing="ij"))
+    p, th = (a.ravel() for a in np.meshgrid(SEED_2018_GRID.pitches(), SEED_2018_GRID.thrusts(), indexing="ij"))
     c = mode_constants(params, "climb", p, th)
     y0 = initial_state(0.0, scenario.start_m[1], scenario.airspeed_m_s, p)
     x_goal = scenario.goal_m[0] - scenario.start_m[0]
-    t_kernel = _median_time(lambda: fi.solve(y0, c, 300.0, x_goal, record=False), args.repeats)
-    t_numpy, iters = _numpy_lockstep_climb(params, Scenario())
+    t_kernel = _median_time(lambda: fi.solve(y0, c, 300.0, x_goal, record=False), repeats)
+    t_numpy, iters = _numpy_lockstep_climb(params, Scenario(grid=SEED_2018_GRID))
     print(f"climbs of the default grid, same Rosenbrock 4(3), rtol 1e-5: compiled {t_kernel * 1e3:.1f} ms, numpy lock step "
           f"{t_numpy * 1e3:.1f} ms ({iters} iterations): compiled is {t_numpy / t_kernel:.0f} x faster")
-    return 0
+
+
+
+def _constraint_cost(scenario: Scenario, params: Params, repeats: int) -> tuple[float, float]:
+    """Median plan time with the constraint check and with it switched off (interleaved runs) [s]."""
+    real = planner._apply_constraints
+    with_c, without = [], []
+    for _ in range(repeats):
+        for out, check in ((with_c, real), (without, lambda *a, **k: None)):
+            planner._apply_constraints = check
+            try:
+                out.append(_median_time(lambda: plan(scenario, params), 1))
+            finally:
+                planner._apply_constraints = real
+    return float(np.median(with_c)), float(np.median(without))
 
 
 if __name__ == "__main__":

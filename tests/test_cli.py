@@ -41,7 +41,7 @@ def test_unreachable_goal_exits_non_zero_with_the_slopes(cli):
 
 
 def test_params_dump_round_trips(cli):
-    code, out, _ = cli("params", "--dump")
+    code, out, _ = cli("params", "--dump", "--preset", "seed-2018")
     assert code == 0
     assert json.loads(out)["climb"]["F_N"] == 8.9438
     code, out, _ = cli("params", "--list")
@@ -93,7 +93,8 @@ def test_bad_params_file_is_one_line(cli, tmp_path):
 
 
 def test_python_dash_m_model_runs():
-    r = subprocess.run([sys.executable, "-m", "model", "plan", "--pitches", "3", "--thrusts", "2", "--json"],
+    r = subprocess.run([sys.executable, "-m", "model", "plan", "--preset", "seed-2018", "--pitches", "3", "--thrusts", "2",
+                        "--json"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["kind"] == "climb-glide"
@@ -108,13 +109,13 @@ def test_python_dash_m_model_runs():
 @pytest.mark.parametrize("argv", [["plan", "--goal", "300", "-1e6"], ["plan", "--start", "-1E2", "20"],
                                   ["plan", "--wind", "-3", "-.5"], ["plan", "--goal", "-300", "-50"]])
 def test_negative_numbers_with_exponents_are_values(cli, argv):
-    code, out, err = cli(*argv, "--pitches", "3", "--thrusts", "2", "--no-refine")
+    code, out, err = cli(*argv, "--min-altitude", "-2e6", "--pitches", "3", "--thrusts", "2", "--no-refine")
     assert code in (0, 3) and not err, err  # planned (3: unreachable), not "expected 2 arguments"
     assert "Plan from A=" in out
 
 
 def test_goal_a_million_metres_below_is_unreachable_by_its_fall(cli):
-    code, out, _ = cli("plan", "--goal", "300", "-1e6", "--no-refine")
+    code, out, _ = cli("plan", "--goal", "300", "-1e6", "--min-altitude", "-1e6", "--no-refine")
     assert code == 3 and "falls" in out and "steepest steady glide slope" in out
 
 
@@ -162,3 +163,18 @@ def test_a_real_process_exits_with_one_line_and_no_signal(tmp_path):
                        timeout=120, preexec_fn=_limit)
     assert r.returncode == 1, r.stderr  # once a segfault (-11) after 13 s and 2 GB
     assert len(r.stderr.strip().splitlines()) == 1 and "tiny_steps.csv" in r.stderr
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["simulate", "--mode", "climb", "--pitch", "0.1", "--thrust", "0.5", "--speed", "12", "--duration", "5e-324"],
+     "duration"),  # divided by zero in the integrator's first step
+    (["inspect", "sample_logs/synthetic_climb_calm.csv", "--n-initial", "9" * 400], None),  # overflowed a float check
+    (["inspect", "sample_logs/synthetic_climb_calm.csv", "--trim", "1e308"], None),  # overflowed the trim in samples
+])
+def test_fuzz_findings_end_cleanly(limited_robird, argv, needle):
+    from limited_run import ROOT, check_refusal_or_success
+
+    argv = [str(ROOT / a) if a.startswith("sample_logs/") else a for a in argv]
+    o = limited_robird.run(*argv)
+    check_refusal_or_success(o, [needle] if needle else [], argv)
+    assert (o.code == 1) == (needle is not None)

@@ -249,6 +249,8 @@ def test_any_params_file_is_used_or_refused_in_one_line(limited_robird, workdir,
 # command lines
 
 _PAIR = st.tuples(_NUMBER_TEXT, _NUMBER_TEXT).map(list)
+_LAT = st.floats(-90, 90).map(repr) | _NUMBER_TEXT
+_LON = st.floats(-180, 180).map(repr) | _NUMBER_TEXT
 _GRID_COUNT = st.one_of(st.integers(-2, 12).map(str), st.sampled_from(["401", "1" + "0" * 30, "1.5", "x", "-1"]))
 _PLAN_FLAGS = {
     "--start": (_PAIR, ("--start", "start_m")),
@@ -263,6 +265,16 @@ _PLAN_FLAGS = {
     "--tol": (_NUMBER_TEXT, ("--tol", "tol_m")),
     "--wind": (_PAIR, ("--wind", "wind.x_m_s", "wind.h_m_s")),
     "--preset": (st.one_of(st.sampled_from(["seed-2018", "calibrated"]), _TEXT), ("--preset", "preset")),
+    "--min-altitude": (_NUMBER_TEXT, ("--min-altitude", "min_altitude_m")),
+    "--min-arrival-speed": (_NUMBER_TEXT, ("--min-arrival-speed", "min_arrival_airspeed_m_s")),
+    # the leg on the map and the wind by direction (not --export: the fuzz writes no files)
+    "--home": (st.one_of(st.tuples(_LAT, _LON).map(list), st.tuples(_LAT, _LON, _NUMBER_TEXT).map(list),
+                         st.lists(_NUMBER_TEXT, min_size=1, max_size=4)), ("--home",)),
+    "--heading": (_NUMBER_TEXT, ("--heading", "--home")),
+    "--goal-geo": (st.one_of(st.tuples(_LAT, _LON, _NUMBER_TEXT).map(list), st.lists(_NUMBER_TEXT, min_size=3, max_size=3)),
+                   ("--goal-geo", "--home", "goal_m")),
+    "--wind-speed": (_NUMBER_TEXT, ("--wind-speed", "--wind-from", "wind")),
+    "--wind-from": (_NUMBER_TEXT, ("--wind-from", "--wind-speed", "--heading")),
 }
 _SIMULATE_FLAGS = {
     "--pitch": (_NUMBER_TEXT, ("--pitch", "pitch")),
@@ -285,7 +297,7 @@ def _flat(flag: str, value) -> list[str]:
 def plan_argv(draw) -> tuple[list[str], list[str]]:
     argv = ["plan", "--pitches", "5", "--thrusts", "4"]
     names: list[str] = []
-    for flag in draw(st.lists(st.sampled_from(sorted(_PLAN_FLAGS)), min_size=1, max_size=3, unique=True)):
+    for flag in draw(st.lists(st.sampled_from(sorted(_PLAN_FLAGS)), min_size=1, max_size=4, unique=True)):
         strategy, flag_names = _PLAN_FLAGS[flag]
         argv += _flat(flag, draw(strategy))
         names += flag_names
@@ -310,7 +322,7 @@ def simulate_argv(draw) -> tuple[list[str], list[str]]:
     return argv, names
 
 
-@_settings(60)
+@_settings(100)
 @given(case=plan_argv())
 def test_any_plan_command_line_is_planned_or_refused_in_one_line(limited_robird, case):
     argv, names = case

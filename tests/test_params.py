@@ -166,9 +166,10 @@ def test_deep_nesting_and_huge_strings_are_refused_briefly(tmp_path):
         load_params(_file(tmp_path, _seed_text(mass_kg="[" * 1000 + "]" * 1000), "deep.json"))
     with pytest.raises(ValueError, match=r"huge\.json.*limit"):
         load_params(_file(tmp_path, _seed_text(mass_kg='"' + "x" * 5_000_000 + '"'), "huge.json"))
+    long = _file(tmp_path, _seed_text(mass_kg='"' + "x" * 500_000 + '"'), "long.json")
     with pytest.raises(ValueError, match=r"long\.json.*expected a number") as ei:
-        load_params(_file(tmp_path, _seed_text(mass_kg='"' + "x" * 500_000 + '"'), "long.json"))
-    assert len(str(ei.value)) < 200 and "500000 characters" in str(ei.value)
+        load_params(long)
+    assert len(str(ei.value)) < len(str(long)) + 150 and "500000 characters" in str(ei.value)
     d = params_to_dict(Params())
     d["glide"].update({f"k{i}": 1 for i in range(20000)})
     with pytest.raises(ValueError, match=r"\(and 19988 more\)") as ei:

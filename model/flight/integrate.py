@@ -500,6 +500,8 @@ def simulate(
         raise ValueError(f"speed: must be > 0, got {airspeed_m_s!r}")
     if duration_s <= 0:
         raise ValueError(f"duration: must be > 0, got {duration_s!r}")
+    if duration_s < 1e-9:  # a first step that short underflows the Rosenbrock matrix (5e-324 s divided by zero)
+        raise ValueError(f"duration: at least 1e-09 s, got {duration_s!r}")
     if len(start_m) != 2:
         raise ValueError(f"start: expected (x, altitude), got {start_m!r}")
     start_m = tuple(finite_float("start", v) for v in start_m)

@@ -86,7 +86,9 @@ class SegmentOptions:
 
 def _whole(v: object) -> bool:
     """Whether ``v`` is a whole number (an int, or a finite float without a fraction)."""
-    return isinstance(v, (int, float, np.integer, np.floating)) and math.isfinite(v) and int(v) == v
+    if isinstance(v, (int, np.integer)):
+        return True
+    return isinstance(v, (float, np.floating)) and math.isfinite(v) and v == int(v)
 
 
 @dataclass(frozen=True, eq=False)

@@ -74,7 +74,8 @@ def build_flight_log(label: str, values: dict[str, np.ndarray], columns: dict[st
                        f"{MAX_SAMPLES:,} samples; cut the log or lower the rate of the time base (--rate, rate_hz)")
     n = int(math.floor(n_float)) + 1
     if n < 5:
-        raise LogError(f"{label}: only {n} samples on a {rate:.3g} Hz time base; the log is too short")
+        given = " (rate_hz, --rate)" if rate_hz is not None else ""
+        raise LogError(f"{label}: only {n} samples on a {rate:.3g} Hz time base{given}; the log is too short")
     grid = np.arange(n) * dt
 
     def on_grid(k: str) -> np.ndarray:

@@ -24,6 +24,8 @@ CANDIDATE_STATUSES = (
     "timeout",  # the climb neither reaches the goal's x nor an event within the time limit
     "glide fails",  # gliding from the climb stalls, flies backwards or never arrives
     "no switch time",  # the arrival altitude jumps over the tolerance band
+    "below minimum altitude",  # arrives, but the path dips below Scenario.min_altitude_m
+    "below minimum arrival speed",  # arrives, but slower than Scenario.min_arrival_airspeed_m_s
     "failed",  # the integrator failed
 )
 
@@ -141,6 +143,13 @@ class PlanResult:
     @property
     def reachable(self) -> bool:
         return self.kind != "unreachable"
+
+    @property
+    def flown(self) -> Candidate | None:
+        """The candidate the plan would fly: the refined optimum when there is one, else the best node."""
+        if self.refined is not None and self.refined.candidate.trajectory is not None:
+            return self.refined.candidate
+        return self.best
 
     def energy_grid(self) -> np.ndarray:
         """Energy [J] over (pitch, thrust), shape (n_pitch, n_thrust); NaN where not ok."""
