@@ -62,6 +62,14 @@ def test_bytes_source_with_comments_and_optional_columns(tmp_path):
     assert log.data["voltage_V"].iloc[0] == pytest.approx(11.1) and "airspeed_m_s" in log.data
 
 
+def test_ekf_wind_columns_are_optional_canonical_columns(tmp_path):
+    hdr = HEADER + ",wind_n_m_s,XKF2.VWE"
+    text = hdr + "\n" + "\n".join(r + ",-2.5,1.0" for r in _rows(10)) + "\n"
+    log = load_log(text.encode(), name="wind.csv")
+    assert log.data["wind_n_m_s"].iloc[0] == pytest.approx(-2.5) and log.data["wind_e_m_s"].iloc[-1] == pytest.approx(1.0)
+    assert log.mapping["wind_e_m_s"] == "XKF2.VWE" and log.units["wind_n"] == "m/s"
+
+
 def test_explicit_mapping_and_units_convert_to_si(tmp_path):
     header = "TimeUS,GPS.Spd,BARO.Alt,ATT.Pitch,CTUN.ThO"
     lines = [f"{1_000_000 + i * 100_000},{36.0},{100 - i * 0.1 / 0.3048:.4f},{2.0},{50}" for i in range(20)]

@@ -160,7 +160,8 @@ class FlightLog:
         Display name (the file name by default).
     data : DataFrame
         Uniform time base: ``time_s`` (from 0) and ``ground_speed_m_s``, ``altitude_m``, ``pitch_rad``,
-        ``throttle``, and ``airspeed_m_s``, ``voltage_V``, ``current_A`` where the log has them, plus
+        ``throttle``, and ``airspeed_m_s``, ``voltage_V``, ``current_A``, ``wind_n_m_s``, ``wind_e_m_s``
+        (the autopilot's wind estimate, towards north and east [m/s]) where the log has them, plus
         ``vertical_speed_m_s`` (smoothed derivative of the altitude over the whole log, for display;
         segments differentiate each segment on its own).
     raw : DataFrame
