@@ -232,9 +232,10 @@ def test_huge_file_is_refused_before_reading(tmp_path):
 
 
 def test_not_a_csv_file(tmp_path):
-    binary = tmp_path / "log.bin"
+    # .bin is a DataFlash log now (tests/test_autopilot_logs.py): binary content under another suffix is still refused as CSV
+    binary = tmp_path / "log.dat"
     binary.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR" * 10)
-    assert "log.bin" in _err(binary, "not a CSV file")
+    assert "log.dat" in _err(binary, "not a CSV file")
     text = tmp_path / "notes.txt"
     text.write_text("This is a flight report and not a table.\nIt has no delimiters\n")
     _err(text, "does not look like CSV")

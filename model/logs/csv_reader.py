@@ -10,9 +10,10 @@ is the line in the file):
 4. :func:`_parse_numbers`: cells -> SI numbers (text is an error, an empty cell a missing sample);
 5. rows: blank and untimed ones dropped (:func:`_drop_untimed`), time that decreases refused
    (:func:`_check_time_order`), rows sharing a time stamp merged (:func:`_merge_same_time`), gaps
-   refused (:func:`_check_time_gaps`);
-6. :func:`_check_values`: impossible values (negative throttle, |pitch| > 90 deg, ...);
-7. :func:`_drop_outside_common_span`, :func:`_check_column_gaps`: the span every column covers;
+   refused (:func:`model.logs.rows.check_time_gaps`);
+6. :func:`model.logs.rows.check_values`: impossible values (negative throttle, |pitch| > 90 deg, ...);
+7. :func:`model.logs.rows.drop_outside_common_span`, :func:`model.logs.rows.check_column_gaps`: the
+   span every column covers;
 8. :func:`model.logs.resample.build_flight_log`: the uniform time base.
 
 Rows dropped (blank lines, exact duplicates, rows outside the span every column covers) are counted
@@ -22,18 +23,18 @@ in :attr:`FlightLog.rows_dropped`, never dropped silently.
 from __future__ import annotations
 
 import io
-import math
 import os
 import re
-from dataclasses import dataclass, field
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
 from model.logs.flight_log import FlightLog, LogError
 from model.logs.resample import build_flight_log
+from model.logs.rows import Rows, check_column_gaps, check_time_gaps, check_values, drop_outside_common_span
 from model.logs.schema import FIELDS, UNITS, Column, resolve_columns
+from model.logs.source import read_source_bytes
 
 __all__ = ["read_csv"]
 
@@ -47,11 +48,12 @@ def read_csv(
     max_bytes: int,
     max_gap_s: float,
     rate_hz: float | None,
+    progress: object = None,
 ) -> FlightLog:
     """Read and check one CSV flight log (the arguments of :func:`model.logs.load.load_log`, checked).
 
     ``columns`` and ``units`` are already parsed (:func:`model.logs.schema.parse_mapping`,
-    :func:`model.logs.schema.parse_units`).
+    :func:`model.logs.schema.parse_units`); ``progress`` is not called (a CSV is read at once).
 
     Raises
     ------
@@ -62,14 +64,14 @@ def read_csv(
     table = _read_table(label, text)
     resolved = resolve_columns(label, table.header, columns, units)
     values, resolved = _parse_numbers(label, table, resolved, units)
-    rows = _Rows(label, values, table.line_of, resolved)
+    rows = Rows(label, values, table.line_of, resolved, _row_ref)
     _drop_untimed(rows)
     _check_time_order(rows)
     _merge_same_time(rows)
-    _check_time_gaps(rows, max_gap_s)
-    _check_values(rows)
-    _drop_outside_common_span(rows)
-    _check_column_gaps(rows, max_gap_s)
+    check_time_gaps(rows, max_gap_s)
+    check_values(rows)
+    drop_outside_common_span(rows)
+    check_column_gaps(rows, max_gap_s)
     log = build_flight_log(label, rows.values, resolved, table.n_rows, rows.dropped, rate_hz)
     used = {c.source for c in resolved.values()}
     unused = [h for h in table.header if h not in used]
@@ -99,30 +101,7 @@ def _read_text(source: str | os.PathLike | bytes | bytearray, name: str | None, 
 
 def _read_bytes(source: str | os.PathLike | bytes | bytearray, name: str | None, max_bytes: int) -> tuple[str, bytes]:
     """The label and the bytes of a file or an upload, refused above ``max_bytes``."""
-    if isinstance(source, (bytes, bytearray, memoryview)):
-        label = name or "<upload>"
-        blob = bytes(source)
-        if len(blob) > max_bytes:
-            raise LogError(f"{label}: {len(blob) / 2**20:.1f} MB is over the limit of {max_bytes / 2**20:.1f} MB "
-                           "(max_bytes); cut the log to the flight of interest")
-        return label, blob
-    path = Path(source)
-    label = name or path.name
-    try:
-        size = path.stat().st_size
-    except FileNotFoundError:
-        raise LogError(f"{path}: file not found") from None
-    except OSError as exc:
-        raise LogError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    if path.is_dir():
-        raise LogError(f"{path}: is a directory, not a CSV file")
-    if size > max_bytes:
-        raise LogError(f"{label}: {size / 2**20:.1f} MB is over the limit of {max_bytes / 2**20:.1f} MB "
-                       "(max_bytes); cut the log to the flight of interest")
-    try:
-        return label, path.read_bytes()
-    except OSError as exc:
-        raise LogError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    return read_source_bytes(source, name, max_bytes, "CSV")
 
 
 @dataclass(frozen=True)
@@ -234,40 +213,7 @@ def _row_ref(row: int, line_of: np.ndarray) -> str:
 # rows
 
 
-@dataclass
-class _Rows:
-    """The data rows while they are checked; dropping a row drops it from every field and from ``line_of``."""
-
-    label: str
-    values: dict[str, np.ndarray]  # field key -> SI values, shape (m,), NaN: no sample
-    line_of: np.ndarray  # shape (m,), file line of each row
-    columns: dict[str, Column]
-    dropped: dict[str, int] = field(default_factory=dict)  # reason -> rows dropped
-
-    @property
-    def time_s(self) -> np.ndarray:
-        return self.values["time"]
-
-    def ref(self, row: int) -> str:
-        """How messages point at the kept row ``row`` (0-based): ``row 3 (line 5)``."""
-        return _row_ref(row, self.line_of)
-
-    def source(self, key: str) -> str:
-        """The column the field ``key`` is read from."""
-        return self.columns[key].source
-
-    def drop(self, mask: np.ndarray, reason: str) -> None:
-        """Drop the rows where ``mask`` (shape (m,)) is True, counting them under ``reason``."""
-        n = int(mask.sum())
-        if n:
-            self.dropped[reason] = self.dropped.get(reason, 0) + n
-            keep = ~mask
-            for k in self.values:
-                self.values[k] = self.values[k][keep]
-            self.line_of = self.line_of[keep]
-
-
-def _drop_untimed(rows: _Rows) -> None:
+def _drop_untimed(rows: Rows) -> None:
     """Blank rows and rows without a time stamp are dropped; fewer than two rows left are refused."""
     label = rows.label
     if rows.time_s.size:
@@ -282,7 +228,7 @@ def _drop_untimed(rows: _Rows) -> None:
         raise LogError(f"{label}: a single data row; a log needs a time series")
 
 
-def _check_time_order(rows: _Rows) -> None:
+def _check_time_order(rows: Rows) -> None:
     """Time that decreases is refused (repeats are for :func:`_merge_same_time`)."""
     t = rows.time_s
     dec = np.flatnonzero(np.diff(t) < 0)
@@ -292,7 +238,7 @@ def _check_time_order(rows: _Rows) -> None:
                        f"({t[i]:.6g} s after {t[i - 1]:.6g} s); sort the log or check the time column and unit")
 
 
-def _merge_same_time(rows: _Rows) -> None:
+def _merge_same_time(rows: Rows) -> None:
     """Rows sharing a time stamp: exact duplicates are dropped, complementary ones (each filling
     cells the other left empty) merged into one; different values in one column are refused."""
     keys = list(rows.values)
@@ -320,88 +266,8 @@ def _merge_same_time(rows: _Rows) -> None:
                            f"(rows {members[0] + 1} and {members[1] + 1})")
         merged = frame.groupby(group).first()
         rows.dropped["merged into a row with the same time stamp"] = int(same_t.sum())
-        rows.line_of = rows.line_of[~same_t]
+        rows.origin = rows.origin[~same_t]
         for k in keys:
             rows.values[k] = merged[k].to_numpy(dtype=float)
     if rows.time_s.size < 2:
         raise LogError(f"{rows.label}: a single distinct time stamp; a log needs a time series")
-
-
-def _check_time_gaps(rows: _Rows, max_gap_s: float) -> None:
-    """Consecutive time stamps further apart than ``max_gap_s`` [s] are refused."""
-    t = rows.time_s
-    gaps = np.flatnonzero(np.diff(t) > max_gap_s)
-    if gaps.size:
-        i = int(gaps[0])
-        raise LogError(f"{rows.label}: column {rows.source('time')!r}: time gap of {t[i + 1] - t[i]:.3g} s between "
-                       f"{rows.ref(i)} and {rows.ref(i + 1)} (limit {max_gap_s:g} s, max_gap_s); split the log at the gap")
-
-
-# --------------------------------------------------------------------------------------------------
-# values and spans
-
-
-def _check_values(rows: _Rows) -> None:
-    """Values no flight has: throttle outside 0..100 %, |pitch| > 90 deg, negative speeds or voltage, bad lat/lon."""
-    values, columns = rows.values, rows.columns
-
-    def check(key: str, bad: np.ndarray, what: str, hint: str = "") -> None:
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            src, unit, _ = columns[key]
-            shown = values[key][i] / (UNITS[FIELDS[key].kind][unit] or 1.0)  # in the file's unit
-            raise LogError(f"{rows.label}: column {src!r} {rows.ref(i)}: {what} ({shown:.6g} {unit})"
-                           + (f"; {hint}" if hint else ""))
-
-    with np.errstate(invalid="ignore"):  # an empty cell is NaN: it compares False, and must do so quietly
-        thr = values["throttle"]
-        check("throttle", thr < 0, "negative throttle")
-        thr_hint = "if the column is in percent pass --units throttle=percent" if columns["throttle"].unit == "fraction" else ""
-        check("throttle", thr > 1.0 + 1e-9, "throttle above 100 %", thr_hint)
-        p = values["pitch"]
-        p_hint = "if the column is in degrees pass --units pitch=deg" if columns["pitch"].unit == "rad" else ""
-        check("pitch", np.abs(p) > math.pi / 2, "|pitch| above 90 deg", p_hint)
-        for k in ("speed", "airspeed"):
-            if k in values:
-                check(k, values[k] < 0, "negative speed")
-        if "voltage" in values:
-            check("voltage", values["voltage"] < 0, "negative voltage")
-        if "lat" in values:
-            check("lat", np.abs(values["lat"]) > 90, "latitude outside [-90, 90] deg")
-            check("lon", np.abs(values["lon"]) > 180, "longitude outside [-180, 180] deg")
-
-
-def _drop_outside_common_span(rows: _Rows) -> None:
-    """Rows before the last column starts or after the first column ends are dropped."""
-    t = rows.time_s
-    first_t, last_t = t[0], t[-1]
-    for k, v in rows.values.items():
-        if k == "time":
-            continue
-        ok = ~np.isnan(v)
-        if ok.sum() < 2:
-            raise LogError(f"{rows.label}: column {rows.source(k)!r} has {'no value' if not ok.any() else 'a single value'}; "
-                           "a log needs a time series in every used column")
-        first_t = max(first_t, t[ok][0])
-        last_t = min(last_t, t[ok][-1])
-    rows.drop((t < first_t) | (t > last_t), "outside the time span every used column covers")
-    t = rows.time_s
-    if t.size < 2 or t[-1] - t[0] <= 0:
-        raise LogError(f"{rows.label}: the used columns have no common time span with two samples")
-
-
-def _check_column_gaps(rows: _Rows, max_gap_s: float) -> None:
-    """A column without a value for longer than ``max_gap_s`` [s] is refused (interpolating it would invent data)."""
-    t = rows.time_s
-    for k, v in rows.values.items():
-        if k == "time":
-            continue
-        ok = ~np.isnan(v)
-        tv = t[ok]
-        big = np.flatnonzero(np.diff(tv) > max_gap_s)
-        if big.size:
-            i = int(big[0])
-            kept = np.flatnonzero(ok)
-            r0, r1 = int(kept[i]), int(kept[i + 1])
-            raise LogError(f"{rows.label}: column {rows.source(k)!r}: no value from {rows.ref(r0 + 1)} to "
-                           f"{rows.ref(r1 - 1)} ({tv[i + 1] - tv[i]:.3g} s without a sample; limit {max_gap_s:g} s, max_gap_s)")

@@ -7,7 +7,9 @@ file once and either returns a complete :class:`FlightLog` (SI units, one unifor
 Segments follow the seed (section 3.1): a log splits into glide (throttle ~ 0) and climb
 (throttle > 0) segments; within a segment the pitch is averaged and held; the vertical velocity is
 the derivative of the altitude, smoothed by a Savitzky-Golay filter; the initial condition is the
-mean of the first ``n_initial`` (default 100) samples.
+mean of the first ``n_initial`` (default 100) samples. A log from an autopilot also knows its flight
+modes (:class:`ModeChange`); a mode switch is cut as well (the autopilot then holds another pitch or
+speed), and every segment says which rule cut it at either end (``throttle``, ``MODE A->B``).
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ import numpy as np
 if TYPE_CHECKING:  # only annotations need pandas: importing this module stays light
     import pandas as pd
 
-__all__ = ["LogError", "SegmentOptions", "Segment", "SkippedSegment", "FlightLog", "smoothed_derivative", "vertical_speed"]
+__all__ = ["LogError", "SegmentOptions", "ModeChange", "Segment", "SkippedSegment", "FlightLog", "smoothed_derivative",
+           "vertical_speed"]
 
 
 class LogError(ValueError):
@@ -50,6 +53,8 @@ class SegmentOptions:
     n_initial : int
         Samples averaged for the initial condition (the seed's 100), capped at a tenth of the
         segment so a short segment is not summarised by its own mean.
+    split_on_mode : bool
+        Also cut where the autopilot's flight mode changes (logs that record modes).
     """
 
     glide_throttle: float = 0.02
@@ -58,6 +63,7 @@ class SegmentOptions:
     smooth_s: float = 1.0
     polyorder: int = 2
     n_initial: int = 100
+    split_on_mode: bool = True
 
     def __post_init__(self) -> None:
         for name in ("glide_throttle", "min_segment_s", "trim_s", "smooth_s"):
@@ -70,6 +76,24 @@ class SegmentOptions:
             raise ValueError(f"polyorder: must be an integer >= 1, got {self.polyorder!r}")
         if int(self.n_initial) != self.n_initial or self.n_initial < 1:
             raise ValueError(f"n_initial: must be an integer >= 1, got {self.n_initial!r}")
+        if not isinstance(self.split_on_mode, bool):
+            raise ValueError(f"split_on_mode: must be True or False, got {self.split_on_mode!r}")
+
+
+@dataclass(frozen=True)
+class ModeChange:
+    """The autopilot entered a flight mode (a DataFlash MODE message, a tlog HEARTBEAT, a ULog vehicle_status).
+
+    Attributes
+    ----------
+    t_s : float
+        When, in log time [s] (the time base of :attr:`FlightLog.data`; negative: before its first sample).
+    mode : str
+        The mode's name (``FBWA``, ``AUTO``; a number where the firmware's names are unknown).
+    """
+
+    t_s: float
+    mode: str
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,6 +128,12 @@ class Segment:
         Initial condition: the mean of the first ``n_initial`` samples [m/s].
     power_W : float
         Mean electrical power voltage * current [W]; NaN without those columns.
+    flight_mode : str
+        The autopilot's flight mode during the segment ('' when the log has none).
+    cut_start, cut_end : str
+        The rule that cut the segment at its start and end: ``throttle`` (the throttle crossed
+        ``glide_throttle``), ``MODE A->B`` (a flight-mode switch), both joined by `` + ``, or
+        ``log start`` / ``log end``.
     """
 
     log_name: str
@@ -121,6 +151,9 @@ class Segment:
     vx0_m_s: float = 0.0
     vh0_m_s: float = 0.0
     power_W: float = float("nan")
+    flight_mode: str = ""
+    cut_start: str = ""
+    cut_end: str = ""
 
     @property
     def duration_s(self) -> float:
@@ -142,12 +175,15 @@ class Segment:
 
 @dataclass(frozen=True)
 class SkippedSegment:
-    """A stretch too short to be a segment."""
+    """A stretch too short to be a segment (``flight_mode``, ``cut_start``, ``cut_end`` as in :class:`Segment`)."""
 
     mode: str
     t0_s: float
     t1_s: float
     reason: str
+    flight_mode: str = ""
+    cut_start: str = ""
+    cut_end: str = ""
 
 
 @dataclass(eq=False)
@@ -183,6 +219,9 @@ class FlightLog:
         Median row rate of the file [Hz].
     rate_hz : float
         Rate of the uniform time base [Hz].
+    modes : tuple of ModeChange
+        The autopilot's flight modes in time order, the first one in force at the log's start
+        (empty for a log without modes, such as a CSV).
     """
 
     name: str
@@ -196,6 +235,7 @@ class FlightLog:
     notes: list[str]
     source_rate_hz: float
     rate_hz: float
+    modes: tuple[ModeChange, ...] = ()
     _cache: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -206,6 +246,15 @@ class FlightLog:
     @property
     def has_power(self) -> bool:
         return "voltage_V" in self.data.columns and "current_A" in self.data.columns
+
+    def flight_mode_at(self, t_s: float) -> str:
+        """The autopilot's flight mode at log time ``t_s`` [s] ('' for a log without modes)."""
+        mode = ""
+        for change in self.modes:
+            if change.t_s > t_s:
+                break
+            mode = change.mode
+        return mode or (self.modes[0].mode if self.modes else "")
 
     def split(self, options: SegmentOptions | None = None) -> tuple[list[Segment], list[SkippedSegment]]:
         """Segments and the stretches skipped as too short."""
@@ -264,14 +313,28 @@ def vertical_speed(altitude_m: np.ndarray, dt_s: float, options: SegmentOptions)
     return smoothed_derivative(altitude_m, dt_s, options.smooth_s, options.polyorder)
 
 
+def _cuts(log: FlightLog, climbing: np.ndarray, options: SegmentOptions) -> dict[int, list[str]]:
+    """Sample index -> the rules that cut the log there: ``throttle`` and ``MODE A->B``."""
+    cuts: dict[int, list[str]] = {int(i): ["throttle"] for i in np.flatnonzero(np.diff(climbing.astype(np.int8))) + 1}
+    if options.split_on_mode and log.modes:
+        t = log.data["time_s"].to_numpy()
+        for prev, change in zip(log.modes[:-1], log.modes[1:]):
+            i = int(np.searchsorted(t, change.t_s))  # the first sample in the new mode
+            if 0 < i < t.size:
+                cuts.setdefault(i, []).append(f"MODE {prev.mode}->{change.mode}")
+    return cuts
+
+
 def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list[SkippedSegment]]:
-    """The log cut where the throttle crosses ``options.glide_throttle``; each stretch trimmed, kept or skipped."""
+    """The log cut where the throttle crosses ``options.glide_throttle`` and where the flight mode
+    changes; each stretch trimmed, kept or skipped."""
     d = log.data
     t = d["time_s"].to_numpy()
     thr = d["throttle"].to_numpy()
     dt = 1.0 / log.rate_hz
     climbing = thr > options.glide_throttle
-    edges = np.flatnonzero(np.diff(climbing.astype(np.int8))) + 1
+    cuts = _cuts(log, climbing, options)
+    edges = np.array(sorted(cuts), dtype=int)
     starts = np.concatenate([[0], edges])
     ends = np.concatenate([edges, [t.size]])
     power = d["voltage_V"].to_numpy() * d["current_A"].to_numpy() if log.has_power else None
@@ -279,12 +342,15 @@ def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list
     skipped: list[SkippedSegment] = []
     for i0, i1 in zip(starts, ends):
         mode = "climb" if climbing[i0] else "glide"
+        why = {"flight_mode": log.flight_mode_at(float(t[i0])),
+               "cut_start": " + ".join(cuts[i0]) if i0 in cuts else "log start",
+               "cut_end": " + ".join(cuts[i1]) if i1 in cuts else "log end"}
         n_trim = int(round(options.trim_s / dt))
         j0, j1 = i0 + n_trim, i1 - n_trim
         if j1 - j0 < 2 or (t[j1 - 1] - t[j0]) < options.min_segment_s:
             skipped.append(SkippedSegment(mode, float(t[i0]), float(t[i1 - 1]),
                                           f"shorter than {options.min_segment_s:g} s" +
-                                          (f" after trimming {options.trim_s:g} s at each end" if n_trim else "")))
+                                          (f" after trimming {options.trim_s:g} s at each end" if n_trim else ""), **why))
             continue
         sl = slice(j0, j1)
         alt = d["altitude_m"].to_numpy()[sl]
@@ -299,7 +365,6 @@ def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list
             throttle=0.0 if mode == "glide" else float(np.mean(thr[sl])),
             t_s=t[sl].copy(), vx_m_s=vx.copy(), vh_m_s=vh, altitude_m=alt.copy(),
             vx0_m_s=float(np.mean(vx[:n0])), vh0_m_s=float(np.mean(vh[:n0])),
-            power_W=float(np.mean(power[sl])) if power is not None else float("nan"),
+            power_W=float(np.mean(power[sl])) if power is not None else float("nan"), **why,
         ))
     return segs, skipped
-

@@ -75,12 +75,12 @@ OPTIONAL_FIELDS = ("airspeed", "voltage", "current", "wind_n", "wind_e")
 #: Unit kind -> {unit name: factor to SI}; 'datetime' time stamps are parsed, not scaled.
 UNITS: dict[str, dict[str, float | None]] = {
     "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9, "datetime": None},
-    "speed": {"m/s": 1.0, "km/h": 1.0 / 3.6, "kn": 1852.0 / 3600.0, "mph": 0.44704, "ft/s": 0.3048},
-    "length": {"m": 1.0, "ft": 0.3048},
+    "speed": {"m/s": 1.0, "km/h": 1.0 / 3.6, "kn": 1852.0 / 3600.0, "mph": 0.44704, "ft/s": 0.3048, "cm/s": 0.01},
+    "length": {"m": 1.0, "ft": 0.3048, "mm": 1e-3},
     "angle": {"rad": 1.0, "deg": math.pi / 180.0},
     "throttle": {"fraction": 1.0, "percent": 0.01},
     "voltage": {"V": 1.0, "mV": 1e-3},
-    "current": {"A": 1.0, "mA": 1e-3},
+    "current": {"A": 1.0, "mA": 1e-3, "cA": 1e-2},
     "latlon": {"deg": 1.0},
 }
 _UNIT_SYNONYMS = {
@@ -179,8 +179,8 @@ Other names and units are accepted through an alias table (ArduPilot's `TimeUS`,
 and `--units time=us,speed=km/h,altitude=ft,pitch=deg,throttle=percent`. Field keys: `time`, `speed`,
 `altitude`, `pitch`, `throttle`, `airspeed`, `voltage`, `current`, `wind_n`, `wind_e`, `vn`, `ve`, `north`,
 `east`, `lat`, `lon`. Units: time `s`, `ms`, `us`, `ns` or `datetime` (time stamps such as `2018-05-03 10:15:02.250`);
-speeds `m/s`, `km/h`, `kn`, `mph`, `ft/s`; lengths `m`, `ft`; angles `rad`, `deg`; throttle `fraction`
-or `percent`; `V`, `mV`; `A`, `mA`.
+speeds `m/s`, `km/h`, `kn`, `mph`, `ft/s`, `cm/s`; lengths `m`, `ft`, `mm`; angles `rad`, `deg`; throttle
+`fraction` or `percent`; `V`, `mV`; `A`, `mA`, `cA`.
 
 Empty cells are missing samples (a slower sensor) and are interpolated; a column without a value for
 longer than 1 s, a time gap over 1 s, time that decreases or repeats with different values, text in a
