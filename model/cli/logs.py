@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
+import time
 
 from model.cli.options import CliError, add_params_options, params_from_args
 from model.logs import FlightLog, SegmentOptions, load_log, parse_mapping, parse_units
@@ -28,22 +30,58 @@ def _add_log_options(p: argparse.ArgumentParser) -> None:
                    help="Savitzky-Golay window for the vertical velocity [s] (default %(default)s)")
     p.add_argument("--n-initial", type=int, default=d.n_initial, metavar="N",
                    help="samples averaged for the initial condition (default %(default)s, the seed's)")
+    p.add_argument("--no-mode-split", action="store_true",
+                   help="do not cut segments where an autopilot log's flight mode changes (the throttle rule only)")
 
 
 def _segment_options(args: argparse.Namespace) -> SegmentOptions:
     return SegmentOptions(glide_throttle=args.glide_throttle, min_segment_s=args.min_segment, trim_s=args.trim,
-                          smooth_s=args.smooth, n_initial=args.n_initial)
+                          smooth_s=args.smooth, n_initial=args.n_initial, split_on_mode=not args.no_mode_split)
 
 
 def _load_all(args: argparse.Namespace) -> list[FlightLog]:
     columns, units = parse_mapping(args.columns), parse_units(args.units)
     logs = []
     for path in args.logs:
-        logs.append(load_log(path, columns=columns, units=units, max_gap_s=args.max_gap, rate_hz=args.rate))
+        line = _ProgressLine(str(path))
+        try:
+            logs.append(load_log(path, columns=columns, units=units, max_gap_s=args.max_gap, rate_hz=args.rate, progress=line))
+        finally:
+            line.clear()
     names = [lg.name for lg in logs]
     if len(set(names)) != len(names):
         raise CliError(f"logs: two logs share a file name ({', '.join(names)}); rename one")
     return logs
+
+
+class _ProgressLine:
+    """``reading NAME: 45 % of 266 MB, 38 MB/s`` on stderr, redrawn in place, once a read takes over a
+    second and only on a terminal (a pipe or a test sees nothing)."""
+
+    def __init__(self, name: str, stream=None) -> None:
+        self._name = name
+        self._stream = stream or sys.stderr
+        self._tty = bool(getattr(self._stream, "isatty", lambda: False)())
+        self._start = time.perf_counter()
+        self._last = 0.0
+        self._drawn = False
+
+    def __call__(self, done: int, total: int) -> None:
+        now = time.perf_counter()
+        if not self._tty or now - self._start < 1.0 or now - self._last < 0.2 or total <= 0:
+            return
+        self._last = now
+        rate = done / 2**20 / (now - self._start)
+        self._stream.write(f"\rreading {self._name}: {100 * done / total:3.0f} % of {total / 2**20:.0f} MB, {rate:.0f} MB/s ")
+        self._stream.flush()
+        self._drawn = True
+
+    def clear(self) -> None:
+        """Erase the line (before the report, or the one-line error)."""
+        if self._drawn:
+            self._stream.write("\r\x1b[K")
+            self._stream.flush()
+            self._drawn = False
 
 
 def _field_of(canonical: str) -> str:
@@ -62,7 +100,8 @@ def _f(v: float, nd: int = 3) -> str:
 
 def format_inspect(log: FlightLog, options: SegmentOptions) -> str:
     """The readable report of ``robird inspect``."""
-    lines = [f"{log.name}: {log.rows_read} rows read, {log.duration_s:.2f} s of flight; rows at {log.source_rate_hz:g} Hz, "
+    read = "messages decoded" if log.mapping_origin.get("time") == "message" else "rows read"
+    lines = [f"{log.name}: {log.rows_read} {read}, {log.duration_s:.2f} s of flight; rows at {log.source_rate_hz:g} Hz, "
              f"common time base {log.rate_hz:g} Hz ({len(log.data)} samples)"]
     lines.append("  mapping:")
     from model.logs import FIELDS
@@ -81,13 +120,24 @@ def format_inspect(log: FlightLog, options: SegmentOptions) -> str:
     segs, skipped = log.split(options)
     lines.append(f"  segments (glide at throttle <= {options.glide_throttle:g}, at least {options.min_segment_s:g} s): "
                  f"{sum(s.mode == 'glide' for s in segs)} glide, {sum(s.mode == 'climb' for s in segs)} climb")
+    if log.modes:
+        lines.append("  flight modes: " + ", ".join(f"{m.mode} " + ("from the start" if m.t_s <= 0 else f"at {m.t_s:.2f} s")
+                                                 for m in log.modes))
+        cuts = [c for s in (*segs, *skipped) for c in (s.cut_start, s.cut_end)]
+        by_mode = sorted({c.split(" + ")[-1] for c in cuts if "MODE" in c})
+        rule = "cut by the throttle rule" + (f" and by MODE changes ({', '.join(by_mode)})" if by_mode else
+                                             (", not by MODE (--no-mode-split)" if not options.split_on_mode else ""))
+        lines.append(f"  {rule}; each segment's cuts at its start | end:")
     if segs:
-        lines.append("     #  mode    t0 [s]   t1 [s]  pitch [rad] ( [deg])  throttle  vx0 [m/s]  vh0 [m/s]  climb rate  power [W]")
+        head = "     #  mode    t0 [s]   t1 [s]  pitch [rad] ( [deg])  throttle  vx0 [m/s]  vh0 [m/s]  climb rate  power [W]"
+        lines.append(head + ("  flight mode  cut at start | end" if log.modes else ""))
         for s in segs:
             lines.append(f"    {s.index:2d}  {s.mode:<5} {s.t0_s:8.2f} {s.t1_s:8.2f}  {s.pitch_rad:+11.4f} ({math.degrees(s.pitch_rad):+6.2f})"
-                         f"  {s.throttle:8.3f}  {s.vx0_m_s:9.2f}  {s.vh0_m_s:+9.2f}  {s.climb_rate_m_s:+10.2f}  {_f(s.power_W, 1):>9}")
+                         f"  {s.throttle:8.3f}  {s.vx0_m_s:9.2f}  {s.vh0_m_s:+9.2f}  {s.climb_rate_m_s:+10.2f}  {_f(s.power_W, 1):>9}"
+                         + (f"  {s.flight_mode:<11}  {s.cut_start} | {s.cut_end}" if log.modes else ""))
     for s in skipped:
-        lines.append(f"  skipped: {s.mode} {s.t0_s:.2f}-{s.t1_s:.2f} s ({s.reason})")
+        lines.append(f"  skipped: {s.mode} {s.t0_s:.2f}-{s.t1_s:.2f} s ({s.reason})"
+                     + (f", {s.flight_mode}, cut {s.cut_start} | {s.cut_end}" if log.modes else ""))
     return "\n".join(lines)
 
 
@@ -99,9 +149,12 @@ def _inspect_dict(log: FlightLog, options: SegmentOptions) -> dict:
         "duration_s": log.duration_s, "source_rate_hz": log.source_rate_hz, "rate_hz": log.rate_hz,
         "segments": [{"index": s.index, "mode": s.mode, "t0_s": s.t0_s, "t1_s": s.t1_s, "pitch_rad": s.pitch_rad,
                       "throttle": s.throttle, "vx0_m_s": s.vx0_m_s, "vh0_m_s": s.vh0_m_s,
-                      "climb_rate_m_s": s.climb_rate_m_s, "power_W": None if math.isnan(s.power_W) else s.power_W}
+                      "climb_rate_m_s": s.climb_rate_m_s, "power_W": None if math.isnan(s.power_W) else s.power_W,
+                      "flight_mode": s.flight_mode, "cut_start": s.cut_start, "cut_end": s.cut_end}
                      for s in segs],
-        "skipped": [{"mode": s.mode, "t0_s": s.t0_s, "t1_s": s.t1_s, "reason": s.reason} for s in skipped],
+        "skipped": [{"mode": s.mode, "t0_s": s.t0_s, "t1_s": s.t1_s, "reason": s.reason, "flight_mode": s.flight_mode,
+                     "cut_start": s.cut_start, "cut_end": s.cut_end} for s in skipped],
+        "modes": [{"t_s": m.t_s, "mode": m.mode} for m in log.modes],
     }
 
 
@@ -200,13 +253,13 @@ def _cmd_fit(args: argparse.Namespace) -> int:
 def register(sub) -> None:
     """Add ``inspect`` and ``fit`` to the ``robird`` sub-commands."""
     p = sub.add_parser("inspect", help="read flight logs and show mapping, rate, segments, rows dropped")
-    p.add_argument("logs", nargs="+", metavar="LOG.csv")
+    p.add_argument("logs", nargs="+", metavar="LOG", help="flight logs: CSV, DataFlash .bin/.log, MAVLink .tlog, PX4 .ulg")
     _add_log_options(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_cmd_inspect)
 
     p = sub.add_parser("fit", help="fit the glide or climb coefficient set to flight logs")
-    p.add_argument("logs", nargs="+", metavar="LOG.csv")
+    p.add_argument("logs", nargs="+", metavar="LOG", help="flight logs: CSV, DataFlash .bin/.log, MAVLink .tlog, PX4 .ulg")
     p.add_argument("--mode", choices=("glide", "climb"), required=True)
     p.add_argument("--wind", action="store_true", help="also fit a constant horizontal wind per log")
     p.add_argument("--vertical-wind", action="store_true",

@@ -29,6 +29,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -81,7 +82,7 @@ def read_dataflash(source: str | os.PathLike | bytes, *, columns: dict[str, str]
         if not text and not is_dataflash_binary(head):
             raise LogError(f"{label}: not a DataFlash log: it starts with bytes {head[:3].hex(' ')}, not a3 95 80 "
                            "(a binary log's first FMT message) nor a text line 'FMT, ...'")
-        with _Quiet() as chatter:
+        with _Quiet() as chatter, _fd2_silenced():
             reader = _open(path, text, progress, size)
         try:
             return _read(label, reader, text, columns, units, max_gap_s, rate_hz, progress, size, chatter)
@@ -116,6 +117,10 @@ class _Wanted:
 def _read(label: str, reader, text: bool, columns: dict[str, str], units: dict[str, str], max_gap_s: float,
           rate_hz: float | None, progress: Progress | None, size: int, chatter: "_Quiet") -> FlightLog:
     available = _available(reader, text)
+    if not available:
+        n_fmt = len([f for f in reader.formats.values() if f.name != "FMT"])
+        raise LogError(f"{label}: no data messages, only the formats (FMT) of {n_fmt} message types: the log is cut off "
+                       f"after {size} bytes, or was never written to")
     params: dict[str, float] = {}
     table = dict(SOURCES)
     pwm_named = columns.get("throttle", "").split(".")[0] in ("RCOU", "RCIN")
@@ -173,6 +178,8 @@ def _read(label: str, reader, text: bool, columns: dict[str, str], units: dict[s
             notes.append(f"{name}: instance 0 (field {w.instance})")
     if sources["throttle"].message != "CTUN" and "throttle" not in explicit:
         notes.append(f"throttle from {sources['throttle'].name}: the log has no CTUN.ThO")
+    if not text:
+        notes += _coverage_notes(reader)
     notes += chatter.notes()
     clock = "TimeUS" if all(w.fields[0] == "TimeUS" for w in wanted.values()) else "TimeMS"
     scale = 1e6 if clock == "TimeUS" else 1e3
@@ -189,6 +196,22 @@ def _available(reader, text: bool) -> dict[str, list[str]]:
         if count and name != "FMT":
             out[name] = list(fmt.columns)
     return out
+
+
+def _coverage_notes(reader) -> list[str]:
+    """Notes when a binary log's messages do not fill the file: bytes skipped (corrupt), or a cut-off end."""
+    used = [t for t in range(256) if reader.counts[t] > 0 and t in reader.formats]
+    end = max((reader.offsets[t][-1] + reader.formats[t].len for t in used), default=0)
+    covered = sum(reader.counts[t] * reader.formats[t].len for t in used)
+    notes = []
+    if end > reader.data_len:
+        notes.append(f"the file ends {end - reader.data_len} bytes short of its last message: it was cut off (truncated); "
+                     "what it holds up to there is read")
+        covered -= end - reader.data_len
+    skipped = reader.data_len - covered
+    if skipped > 0:
+        notes.append(f"{skipped} bytes are not part of any message (corrupt data or padding) and were skipped")
+    return notes
 
 
 def _message_count(reader) -> int:
@@ -212,6 +235,23 @@ def _pwm_sources(available: dict[str, list[str]], params: dict[str, float]) -> t
     """The throttle channel (``RCMAP_THROTTLE``, default 3) of RCOU, then of RCIN."""
     ch = int(params.get("RCMAP_THROTTLE", 3))
     return tuple(Source("throttle", m, f"C{ch}", "fraction") for m in ("RCOU", "RCIN") if f"C{ch}" in available.get(m, ()))
+
+
+@contextlib.contextmanager
+def _fd2_silenced():
+    """The process's stderr (file descriptor 2) sent to the null device: pymavlink's compiled indexer
+    writes a line there for every bad byte, past Python's sys.stderr. What it would say is counted
+    from the index instead (:func:`_coverage_notes`). Other threads' stderr is silenced meanwhile."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
 
 
 class _Quiet:

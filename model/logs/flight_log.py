@@ -129,7 +129,8 @@ class Segment:
     power_W : float
         Mean electrical power voltage * current [W]; NaN without those columns.
     flight_mode : str
-        The autopilot's flight mode during the segment ('' when the log has none).
+        The autopilot's flight mode during the segment ('' when the log has none; ``A->B`` when it
+        changes inside, which happens only with ``split_on_mode`` off).
     cut_start, cut_end : str
         The rule that cut the segment at its start and end: ``throttle`` (the throttle crossed
         ``glide_throttle``), ``MODE A->B`` (a flight-mode switch), both joined by `` + ``, or
@@ -222,6 +223,9 @@ class FlightLog:
     modes : tuple of ModeChange
         The autopilot's flight modes in time order, the first one in force at the log's start
         (empty for a log without modes, such as a CSV).
+    source_t0_s : float
+        The source's own clock at the log's time 0 [s]: its first kept time stamp (``TimeUS`` since
+        boot, the Unix time a tlog packet arrived, a CSV's time column), to line the log up with others.
     """
 
     name: str
@@ -236,6 +240,7 @@ class FlightLog:
     source_rate_hz: float
     rate_hz: float
     modes: tuple[ModeChange, ...] = ()
+    source_t0_s: float = 0.0
     _cache: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -247,14 +252,12 @@ class FlightLog:
     def has_power(self) -> bool:
         return "voltage_V" in self.data.columns and "current_A" in self.data.columns
 
-    def flight_mode_at(self, t_s: float) -> str:
-        """The autopilot's flight mode at log time ``t_s`` [s] ('' for a log without modes)."""
-        mode = ""
-        for change in self.modes:
-            if change.t_s > t_s:
-                break
-            mode = change.mode
-        return mode or (self.modes[0].mode if self.modes else "")
+    def flight_modes_between(self, t0_s: float, t1_s: float) -> list[str]:
+        """The autopilot's flight modes in force from log time ``t0_s`` to ``t1_s`` [s], in order ([] without modes)."""
+        out = [m.mode for m in self.modes if t0_s < m.t_s <= t1_s]
+        before = [m.mode for m in self.modes if m.t_s <= t0_s]
+        first = before[-1] if before else (self.modes[0].mode if self.modes and not out else None)
+        return ([first] if first is not None else []) + out
 
     def split(self, options: SegmentOptions | None = None) -> tuple[list[Segment], list[SkippedSegment]]:
         """Segments and the stretches skipped as too short."""
@@ -342,7 +345,7 @@ def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list
     skipped: list[SkippedSegment] = []
     for i0, i1 in zip(starts, ends):
         mode = "climb" if climbing[i0] else "glide"
-        why = {"flight_mode": log.flight_mode_at(float(t[i0])),
+        why = {"flight_mode": "->".join(log.flight_modes_between(float(t[i0]), float(t[i1 - 1]))),
                "cut_start": " + ".join(cuts[i0]) if i0 in cuts else "log start",
                "cut_end": " + ".join(cuts[i1]) if i1 in cuts else "log end"}
         n_trim = int(round(options.trim_s / dt))

@@ -241,7 +241,7 @@ def build_log(label: str, series: Mapping[str, Series], explicit: set[str], *, m
         v = np.full(t_all.size, np.nan)
         v[np.searchsorted(t_all, s.t_s)] = s.values * UNITS[FIELDS[k].kind][s.source.unit]
         values[k] = v
-    columns["time"] = Column(time_source, "s", "message")
+    columns = {"time": Column(time_source, "s", "message"), **columns}
     t_first = float(t_all[0])
 
     def locate(row: int, origin: np.ndarray) -> str:
@@ -308,10 +308,10 @@ def _without_partial_optionals(series: dict[str, Series], explicit: set[str], ma
                 why = f"a {gaps.max():.2g} s stretch without a sample (limit {max_gap_s:g} s, max_gap_s)"
         if why and k in out:
             out.pop(k)
-            notes.append(f"{s.source.name} left out ({why})")
+            notes.append(f"{FIELDS[k].canonical} <- {s.source.name} left out ({why})")
             pair = _PAIRS.get(k)
             if pair in out and pair not in explicit:
-                notes.append(f"{out.pop(pair).source.name} left out with it")
+                notes.append(f"{FIELDS[pair].canonical} <- {out.pop(pair).source.name} left out with it")
     return out
 
 

@@ -87,7 +87,7 @@ def build_flight_log(label: str, values: dict[str, np.ndarray], columns: dict[st
     data["vertical_speed_m_s"] = vertical_speed(data["altitude_m"].to_numpy(), dt, SegmentOptions())
     return FlightLog(name=label, data=data, raw=raw, mapping=mapping, units={k: c.unit for k, c in columns.items()},
                      mapping_origin={k: c.origin for k, c in columns.items()}, rows_read=rows_read, rows_dropped=dropped,
-                     notes=notes, source_rate_hz=source_rate, rate_hz=rate)
+                     notes=notes, source_rate_hz=source_rate, rate_hz=rate, source_t0_s=float(values["time"][0]))
 
 
 def _derived_ground_speed(values: dict[str, np.ndarray], columns: dict[str, Column],

@@ -25,7 +25,7 @@ import numpy as np
 from model.logs.dataflash_writer import DataFlashWriter, MessageFormat
 from model.logs.synth import LogSpec, TrueFlight, generate
 
-__all__ = ["SensorStreams", "sensor_streams", "ARDUPLANE_MODES", "ARDUPLANE_FORMATS", "dataflash_batch",
+__all__ = ["SensorStreams", "sensor_streams", "ARDUPLANE_MODES", "UNIX_AT_BOOT_S", "PX4_NAV_STATE", "ARDUPLANE_FORMATS", "dataflash_batch",
            "write_dataflash", "write_tlog", "write_ulog"]
 
 #: ArduPlane flight-mode numbers (what MODE.Mode and HEARTBEAT.custom_mode carry).
@@ -285,11 +285,12 @@ def write_dataflash(st: SensorStreams, path: str | Path, *, text: bool = False, 
 # MAVLink telemetry
 
 
-_UNIX_AT_BOOT_S = 1_714_996_800.0  # 2024-05-06 12:00 UTC: when the synthetic autopilot booted
+#: Unix time when the synthetic autopilot booted (2024-05-06 12:00 UTC): a tlog's clock is Unix time.
+UNIX_AT_BOOT_S = 1_714_996_800.0
 
 
 def write_tlog(st: SensorStreams, path: str | Path, *, mavlink2: bool = True, omit: Sequence[str] = (),
-               throttle_from: str = "VFR_HUD", wind_every: int = 2, status_hz: float = 2.0) -> Path:
+               throttle_from: str = "VFR_HUD", wind_every: int = 2, status_hz: float = 2.0, airspeed_sensor: bool = True) -> Path:
     """Write ``st`` as the telemetry a ground station records: ArduPlane's streams plus the station's own heartbeat.
 
     Parameters
@@ -306,6 +307,9 @@ def write_tlog(st: SensorStreams, path: str | Path, *, mavlink2: bool = True, om
         WIND on every ``wind_every``-th row.
     status_hz : float
         Rate of HEARTBEAT and SYS_STATUS [Hz].
+    airspeed_sensor : bool
+        Whether SYS_STATUS reports an airspeed (differential pressure) sensor; without one ArduPilot's
+        ``VFR_HUD.airspeed`` is an estimate.
 
     Returns the path.
     """
@@ -342,7 +346,7 @@ def write_tlog(st: SensorStreams, path: str | Path, *, mavlink2: bool = True, om
     for k, (name, value) in enumerate((("RCMAP_THROTTLE", 3.0), ("SERVO3_MIN", 1000.0), ("SERVO3_MAX", 2000.0))):
         add("PARAM_VALUE", 2.0 + 0.01 * k, 1, 1, veh.param_value_encode(name.encode(), value, d.MAV_PARAM_TYPE_REAL32, 3, k))
     present = (d.MAV_SYS_STATUS_SENSOR_3D_GYRO | d.MAV_SYS_STATUS_SENSOR_3D_ACCEL | d.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
-               | d.MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE | d.MAV_SYS_STATUS_SENSOR_GPS)
+               | d.MAV_SYS_STATUS_SENSOR_GPS | (d.MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE if airspeed_sensor else 0))
     for ts in np.arange(t[0], t[-1] + 1e-9, 1.0 / status_hz):
         i = int(np.argmin(np.abs(t - ts)))
         volt = int(round(st.voltage_V[i] * 1e3)) if st.voltage_V is not None else 65535
@@ -369,7 +373,7 @@ def write_tlog(st: SensorStreams, path: str | Path, *, mavlink2: bool = True, om
             add("WIND", ts + 1e-4, 1, 1, veh.wind_encode(wind_dir, math.hypot(wn, we), 0.0))
     msgs.sort(key=lambda m: m[0])
     for ts, system, component, msg in msgs:
-        w.write(_UNIX_AT_BOOT_S + ts, system, component, msg)
+        w.write(UNIX_AT_BOOT_S + ts, system, component, msg)
     path.write_bytes(out.getvalue())
     return path
 

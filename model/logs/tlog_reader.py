@@ -59,8 +59,6 @@ SOURCES: dict[str, tuple[Source, ...]] = {
     "wind_e": (_S("wind_e", "WIND", "speed", "m/s", _WIND_HOW_N.replace("cos", "sin")),),
 }
 _UNKNOWN = {"voltage_battery": 65535, "current_battery": -1, "voltages": 65535}  # what MAVLink sends for "not measured"
-_GCS_TYPE, _INVALID_AUTOPILOT = 6, 8  # MAV_TYPE_GCS, MAV_AUTOPILOT_INVALID
-_DIFF_PRESSURE = 0x20  # MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE
 
 
 def read_tlog(source: str | os.PathLike | bytes, *, columns: dict[str, str], units: dict[str, str], name: str | None,
@@ -101,10 +99,10 @@ def _read(label: str, conn, mavutil, columns: dict[str, str], units: dict[str, s
           rate_hz: float | None, progress: Progress | None, size: int) -> FlightLog:
     available = {name: list(mavutil.mavlink.mavlink_map[mid].fieldnames) for name, mid in conn.name_to_id.items()
                  if conn.counts.get(mid, 0)}
-    vehicle = _vehicle(label, conn)
+    vehicle = _vehicle(label, conn, mavutil.mavlink)
     notes = [f"MAVLink telemetry: the vehicle is system {vehicle[0]}, component {vehicle[1]}"]
     table = dict(SOURCES)
-    if "airspeed" not in columns and "SYS_STATUS" in available and not _has_airspeed_sensor(conn, vehicle):
+    if "airspeed" not in columns and "SYS_STATUS" in available and not _has_airspeed_sensor(conn, vehicle, mavutil.mavlink):
         table.pop("airspeed")
         notes.append("VFR_HUD.airspeed left out: SYS_STATUS reports no airspeed sensor (ArduPilot then sends an estimate)")
     sources, explicit = pick_sources(label, available, table, columns, units, "MAVLink telemetry")
@@ -177,14 +175,14 @@ def _value(m, f: str) -> float:
     return float("nan") if _UNKNOWN.get(f) == v else v
 
 
-def _vehicle(label: str, conn) -> tuple[int, int]:
+def _vehicle(label: str, conn, dialect) -> tuple[int, int]:
     """System and component of the first heartbeat that is not a ground station's (the conn rewound after)."""
     found = None
     while True:
         m = conn.recv_match(type=["HEARTBEAT"])
         if m is None:
             break
-        if m.type != _GCS_TYPE and m.autopilot != _INVALID_AUTOPILOT:
+        if m.type != dialect.MAV_TYPE_GCS and m.autopilot != dialect.MAV_AUTOPILOT_INVALID:
             found = (m.get_srcSystem(), m.get_srcComponent())
             break
     conn.rewind()
@@ -193,7 +191,7 @@ def _vehicle(label: str, conn) -> tuple[int, int]:
     return found
 
 
-def _has_airspeed_sensor(conn, vehicle: tuple[int, int]) -> bool:
+def _has_airspeed_sensor(conn, vehicle: tuple[int, int], dialect) -> bool:
     """Whether the vehicle's first SYS_STATUS reports a differential-pressure (airspeed) sensor, present and enabled."""
     found = False
     while True:
@@ -201,7 +199,8 @@ def _has_airspeed_sensor(conn, vehicle: tuple[int, int]) -> bool:
         if m is None:
             break
         if (m.get_srcSystem(), m.get_srcComponent()) == vehicle:
-            found = bool(m.onboard_control_sensors_present & m.onboard_control_sensors_enabled & _DIFF_PRESSURE)
+            bit = dialect.MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE
+            found = bool(m.onboard_control_sensors_present & m.onboard_control_sensors_enabled & bit)
             break
     conn.rewind()
     return found
