@@ -373,3 +373,41 @@ def test_cli_bad_binary_log_is_one_line_on_stderr(st, tmp_path, capsys):
     assert main(["inspect", str(p)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "noatt.bin" in err[0] and "ATT.Pitch" in err[0]
+
+
+# --------------------------------------------------------------------------------------------------
+# the pre-filter of binary DataFlash logs
+
+
+def test_the_filter_keeps_fmt_and_wanted_types_whatever_the_piece_size(st, tmp_path):
+    import io
+
+    from pymavlink import DFReader
+
+    from model.logs.dataflash_filter import filter_dataflash
+
+    path = write_dataflash(st, tmp_path / "a.bin", second_instances=True)
+    data = path.read_bytes()
+    full = DFReader.DFReader_binary(str(path))
+    outs = []
+    for chunk in (97, 4096, 8 * 2**20):  # pieces that cut messages anywhere, and one piece for all
+        dst = io.BytesIO()
+        res = filter_dataflash(io.BytesIO(data), dst, ["ATT", "GPS", "MODE"], len(data), chunk_bytes=chunk)
+        outs.append(dst.getvalue())
+        assert res.bytes_read == len(data) and res.bytes_skipped == 0 and res.cut_off == 0
+        assert [int(c) for c in res.counts] == [int(c) for c in full.counts]  # every type counted, as pymavlink does
+        assert res.columns["GPS"][:3] == ["TimeUS", "I", "Status"]
+    assert outs[0] == outs[1] == outs[2]
+    kept = tmp_path / "kept.bin"
+    kept.write_bytes(outs[0])
+    small = DFReader.DFReader_binary(str(kept))
+    assert {small.id_to_name[t] for t in range(256) if small.counts[t] and t in small.id_to_name} == {"FMT", "ATT", "GPS", "MODE"}
+    for name in ("ATT", "GPS", "MODE"):
+        t = full.name_to_id[name]
+        assert small.counts[t] == full.counts[t]
+    # a zeroed stretch is skipped byte by byte, and the walk finds the messages after it
+    broken = bytearray(data)
+    broken[5000:5400] = bytes(400)
+    res = filter_dataflash(io.BytesIO(bytes(broken)), io.BytesIO(), ["ATT"], len(broken), chunk_bytes=1000)
+    # the messages lost are those that overlapped the stretch (the shortest here, MODE, is 14 bytes)
+    assert 400 <= res.bytes_skipped < 400 + 255 and 0 < sum(full.counts) - res.counts.sum() <= 400 // 14 + 2

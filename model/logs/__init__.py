@@ -8,6 +8,7 @@ Modules:
 - ``csv_reader``: reading and checking a CSV log, step by step.
 - ``dataflash_reader``, ``tlog_reader``, ``ulog_reader``: ArduPilot DataFlash (``.bin``, ``.log``), MAVLink
   telemetry (``.tlog``) and PX4 ULog (``.ulg``) through pymavlink and pyulog.
+- ``dataflash_filter``: the compiled walk that copies only the wanted message types out of a big ``.bin``.
 - ``message_log``: what those three share: message fields -> columns, the mapping report, flight modes.
 - ``rows``: the checks every reader runs on its rows (gaps, impossible values, common span).
 - ``schema``: fields, units, column aliases, the schema text; :func:`parse_mapping`, :func:`parse_units`.
