@@ -411,3 +411,33 @@ def test_the_filter_keeps_fmt_and_wanted_types_whatever_the_piece_size(st, tmp_p
     res = filter_dataflash(io.BytesIO(bytes(broken)), io.BytesIO(), ["ATT"], len(broken), chunk_bytes=1000)
     # the messages lost are those that overlapped the stretch (the shortest here, MODE, is 14 bytes)
     assert 400 <= res.bytes_skipped < 400 + 255 and 0 < sum(full.counts) - res.counts.sum() <= 400 // 14 + 2
+
+
+# --------------------------------------------------------------------------------------------------
+# the shipped sample logs
+
+
+def test_sample_autopilot_logs_are_up_to_date_and_segment_as_their_csv(tmp_path):
+    from pathlib import Path
+
+    from model.logs.synth import AUTOPILOT_SAMPLES
+    from model.logs.synth_autopilot import write_sample_files
+
+    samples = Path(__file__).resolve().parents[1] / "sample_logs"
+    written = write_sample_files(tmp_path)  # `python -m model.logs.synth_autopilot` rewrites them byte for byte
+    assert sorted(p.name for p in written) == sorted(f"{n}{s}" for n in AUTOPILOT_SAMPLES for s in (".bin", ".tlog"))
+    for p in written:
+        assert (samples / p.name).read_bytes() == p.read_bytes(), p.name
+    readme = (samples / "README.md").read_text(encoding="utf-8")
+    for name in AUTOPILOT_SAMPLES:
+        csv = load_log(samples / f"{name}.csv")
+        for suffix in (".bin", ".tlog"):
+            assert f"`{name}{suffix}`" in readme
+            log = load_log(samples / f"{name}{suffix}")
+            segs, csv_segs = log.segments(), csv.segments()
+            assert [s.mode for s in segs] == [s.mode for s in csv_segs], (name, suffix)
+            assert np.allclose([s.t0_s for s in segs], [s.t0_s for s in csv_segs], atol=0.15)
+            assert np.allclose([s.pitch_rad for s in segs], [s.pitch_rad for s in csv_segs], atol=2e-3)
+            assert "airspeed_m_s" in log.data and "wind_n_m_s" in log.data
+            assert [m.mode for m in log.modes] == [m for _, m in AUTOPILOT_SAMPLES[name]]
+    assert "robird inspect sample_logs/synthetic_glide_wind.bin" in readme

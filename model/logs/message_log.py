@@ -218,7 +218,7 @@ def build_log(label: str, series: Mapping[str, Series], explicit: set[str], *, m
     messages_read : int
         Messages decoded (kept as :attr:`FlightLog.rows_read`).
     rate_hz : float or None
-        Rate of the time base [Hz]; None: the median rate of the union of time stamps.
+        Rate of the time base [Hz]; None: the median rate of the fastest required message.
     max_gap_s : float
         Longest stretch without a sample [s].
     notes : sequence of str
@@ -252,6 +252,9 @@ def build_log(label: str, series: Mapping[str, Series], explicit: set[str], *, m
     check_values(rows)
     drop_outside_common_span(rows)
     check_column_gaps(rows, max_gap_s)
+    if rate_hz is None:  # the fastest required message's rate: the union of all stamps is denser than any one sensor
+        rate_hz = max(float(f"{1.0 / float(np.median(np.diff(series[k].t_s))):.3g}") for k in series
+                      if k not in OPTIONAL_FIELDS and series[k].t_s.size > 1)
     log = build_flight_log(label, rows.values, columns, messages_read, rows.dropped, rate_hz)
     # a slower message leaves the rows of the others without its value, as a slower sensor leaves cells
     # empty: one note for all of them

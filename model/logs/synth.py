@@ -23,7 +23,9 @@ Three column styles write the same flight the way different exports do: ``canoni
 knows, north/east velocities in km/h, altitude in ft, throttle in percent: it needs ``--columns`` and
 ``--units``, given in :data:`STYLE_OPTIONS`).
 
-``python -m model.logs.synth [--out DIR]`` rewrites ``sample_logs/`` deterministically (fixed seeds).
+``python -m model.logs.synth [--out DIR]`` rewrites ``sample_logs/`` deterministically (fixed seeds);
+the DataFlash and telemetry versions of the logs named in :data:`AUTOPILOT_SAMPLES` are written by
+``python -m model.logs.synth_autopilot`` (:mod:`model.logs.synth_autopilot`, which builds on this module).
 """
 
 from __future__ import annotations
@@ -57,6 +59,7 @@ __all__ = [
     "csv_text",
     "STYLES",
     "STYLE_OPTIONS",
+    "AUTOPILOT_SAMPLES",
     "sample_specs",
     "write_sample_logs",
     "main",
@@ -73,6 +76,14 @@ STYLE_OPTIONS: dict[str, dict[str, str]] = {
         "columns": "time=clock_ms,vn=vel_n_kmh,ve=vel_e_kmh,altitude=baro_ft,pitch=nose_deg,throttle=motor_pct",
         "units": "time=ms,vn=km/h,ve=km/h,altitude=ft,pitch=deg,throttle=percent",
     },
+}
+
+#: Sample logs also shipped as ArduPilot DataFlash (.bin) and MAVLink telemetry (.tlog), with the
+#: flight modes written into them: time from the flight's start [s] (0: at boot) and ArduPlane mode.
+#: The switch to CRUISE comes with the start of a climb, so the segments are the CSV's.
+AUTOPILOT_SAMPLES: dict[str, tuple[tuple[float, str], ...]] = {
+    "synthetic_glide_wind": ((0.0, "FBWA"),),
+    "synthetic_climb_calm": ((0.0, "FBWA"), (32.0, "CRUISE")),
 }
 
 _SYNTH_INTEGRATOR = FastIntegrator(rtol=1e-9, atol=1e-9)
@@ -357,6 +368,9 @@ def truth_dict(spec: LogSpec) -> dict:
     if spec.with_power:
         out["power"] = {"model": _power_model().describe(), "battery_V": spec.battery_V, "battery_ohm": spec.battery_ohm}
     out.update({k: v for k, v in STYLE_OPTIONS[spec.style].items()})
+    if spec.name in AUTOPILOT_SAMPLES:
+        out["autopilot_files"] = [f"{spec.name}.bin", f"{spec.name}.tlog"]
+        out["flight_modes"] = [{"t_s": t, "mode": m} for t, m in AUTOPILOT_SAMPLES[spec.name]]
     return out
 
 
@@ -457,6 +471,30 @@ def _readme(specs: Sequence[LogSpec]) -> str:
             lines.append("- loads through the alias table (no `--columns` needed)")
         lines.append("")
     lines += [
+        "## DataFlash and telemetry versions",
+        "",
+        "The same flights as ArduPilot logs: `.bin` (DataFlash, as the autopilot's SD card holds it) and `.tlog` "
+        "(MAVLink telemetry, as a ground station records it), written by `python -m model.logs.synth_autopilot` from "
+        "the samples of the CSV (same seed) plus an airspeed sensor (0.2 m/s noise) and the EKF's wind estimate "
+        "(the true wind with 0.1 m/s noise). The `.bin` carries ATT, GPS (5 Hz), BARO, CTUN, ARSP, BAT, XKF2, MODE, PARM "
+        "and MSG messages; the `.tlog` the vehicle's HEARTBEAT, ATTITUDE, VFR_HUD, GLOBAL_POSITION_INT, SYS_STATUS "
+        "(2 Hz), WIND and PARAM_VALUE packets beside a ground station's heartbeat. They load like the CSVs, detected by "
+        "their content:",
+        "",
+    ]
+    for s in specs:
+        if s.name in AUTOPILOT_SAMPLES:
+            modes = ", ".join(f"{m} " + ("from the start" if t == 0 else f"from {t:g} s") for t, m in AUTOPILOT_SAMPLES[s.name])
+            lines.append(f"- `{s.name}.bin`, `{s.name}.tlog` (flight modes: {modes})")
+    first = next(n for n in AUTOPILOT_SAMPLES)
+    lines += [
+        "",
+        "```sh",
+        f"robird inspect sample_logs/{first}.bin            # mapping (message, field, unit), modes, segments",
+        f"robird inspect sample_logs/{first}.tlog",
+        f"robird fit sample_logs/{first}.bin --mode glide --wind",
+        "```",
+        "",
         "## Table 4.1",
         "",
         "`table_4_1.csv` is a generated copy of `model/data/seed_table_4_1.csv`, the seed report's Table 4.1 "

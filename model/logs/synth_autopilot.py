@@ -9,10 +9,14 @@ so the CSV stays as it was. :func:`write_dataflash`, :func:`write_tlog` and :fun
 write the streams as an ArduPlane-like DataFlash log (binary or text), as MAVLink telemetry (the
 packets pymavlink's own encoder makes) and as a PX4 ULog; the readers in :mod:`model.logs` must
 give back what went in, which the tests check.
+
+``python -m model.logs.synth_autopilot [--out DIR]`` writes the ``.bin`` and ``.tlog`` versions of the
+sample logs named in :data:`model.logs.synth.AUTOPILOT_SAMPLES` into ``sample_logs/``.
 """
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import io
 import math
@@ -23,9 +27,9 @@ from typing import Sequence
 import numpy as np
 
 from model.logs.dataflash_writer import DataFlashWriter, MessageFormat
-from model.logs.synth import LogSpec, TrueFlight, generate
+from model.logs.synth import AUTOPILOT_SAMPLES, LogSpec, TrueFlight, generate, sample_specs
 
-__all__ = ["SensorStreams", "sensor_streams", "ARDUPLANE_MODES", "UNIX_AT_BOOT_S", "PX4_NAV_STATE", "ARDUPLANE_FORMATS", "dataflash_batch",
+__all__ = ["write_sample_files", "main", "SensorStreams", "sensor_streams", "ARDUPLANE_MODES", "UNIX_AT_BOOT_S", "PX4_NAV_STATE", "ARDUPLANE_FORMATS", "dataflash_batch",
            "write_dataflash", "write_tlog", "write_ulog"]
 
 #: ArduPlane flight-mode numbers (what MODE.Mode and HEARTBEAT.custom_mode carry).
@@ -174,7 +178,8 @@ def _cols(fmt: MessageFormat, n: int, **values) -> dict[str, np.ndarray]:
 
 
 def dataflash_batch(st: SensorStreams, *, omit: Sequence[str] = (), throttle_from: str = "CTUN", bat_instance: str = "Inst",
-                    second_instances: bool = False, ekf: str = "XKF") -> tuple[list[MessageFormat], dict]:
+                    second_instances: bool = False, ekf: str = "XKF", arsp_every: int = 1,
+                    ekf_every: int = 1) -> tuple[list[MessageFormat], dict]:
     """The DataFlash messages of ``st``: the formats used and one batch for :meth:`DataFlashWriter.write`.
 
     Parameters
@@ -191,6 +196,8 @@ def dataflash_batch(st: SensorStreams, *, omit: Sequence[str] = (), throttle_fro
         values off by a lot), which the reader must ignore.
     ekf : str
         ``XKF`` (EKF3) or ``NKF`` (EKF2) message names for the wind estimate.
+    arsp_every, ekf_every : int
+        ARSP, and the EKF messages, on every ``n``-th row only (ArduPilot logs them slower than ATT).
     """
     F = dict(ARDUPLANE_FORMATS)
     if bat_instance != "Inst":
@@ -233,14 +240,15 @@ def dataflash_batch(st: SensorStreams, *, omit: Sequence[str] = (), throttle_fro
     add("BARO", n, TimeUS=us(t), I=0, Alt=st.altitude_m, Press=101325.0 - 12.0 * st.altitude_m, Temp=15.0, Health=1)
     add("GPS", ng, TimeUS=us(g), I=0, Status=3, GMS=(g * 1e3) % 604_800_000, GWk=2300, NSats=14, HDop=0.8,
         Lat=lat, Lng=lon, Alt=_HOME[2] + np.interp(g, t, st.altitude_m), Spd=st.ground_speed_m_s, GCrs=hdg, U=1)
-    add("ARSP", n, TimeUS=us(t), I=0, Airspeed=st.airspeed_m_s, Temp=15.0, U=1, H=1, Pri=1)
+    a, e = slice(None, None, arsp_every), slice(None, None, ekf_every)
+    add("ARSP", t[a].size, TimeUS=us(t[a]), I=0, Airspeed=st.airspeed_m_s[a], Temp=15.0, U=1, H=1, Pri=1)
     if st.voltage_V is not None:
         add("BAT", n, TimeUS=us(t), **{bat_instance: 0}, Volt=st.voltage_V, VoltR=st.voltage_V, Curr=st.current_A)
     vn = np.interp(t, g, st.ground_speed_m_s) * math.cos(st.heading_rad)
     ve = np.interp(t, g, st.ground_speed_m_s) * math.sin(st.heading_rad)
     k1, k2 = ("XKF1", "XKF2") if ekf == "XKF" else ("NKF1", "NKF2")
-    add(k1, n, TimeUS=us(t), C=0, Pitch=np.degrees(st.pitch_rad), Yaw=hdg, VN=vn, VE=ve)
-    add(k2, n, TimeUS=us(t), C=0, VWN=st.wind_n_m_s, VWE=st.wind_e_m_s)
+    add(k1, t[e].size, TimeUS=us(t[e]), C=0, Pitch=np.degrees(st.pitch_rad[e]), Yaw=hdg, VN=vn[e], VE=ve[e])
+    add(k2, t[e].size, TimeUS=us(t[e]), C=0, VWN=st.wind_n_m_s[e], VWE=st.wind_e_m_s[e])
     if second_instances:  # instance 1 of everything, far off: a reader that mixes instances fails the tests
         for name, inst, over in (("GPS", "I", {"Spd": 50.0}), ("BARO", "I", {"Alt": 500.0}), ("ARSP", "I", {"Airspeed": 60.0}),
                                  (k1, "C", {"VN": 40.0, "VE": 40.0}), (k2, "C", {"VWN": 20.0, "VWE": -20.0})):
@@ -479,3 +487,36 @@ def write_ulog(st: SensorStreams, path: str | Path, *, omit: Sequence[str] = (),
         w = ULogWriter(fh, list(topics.values()), start_us=int(us[0]) - 1000, info={"sys_name": "PX4", "ver_hw": "SYNTHETIC"})
         w.write(data)
     return path
+
+
+# --------------------------------------------------------------------------------------------------
+# the shipped samples
+
+
+def write_sample_files(out_dir: str | Path) -> list[Path]:
+    """Write the ``.bin`` and ``.tlog`` versions of the sample logs of :data:`AUTOPILOT_SAMPLES` into ``out_dir``."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for spec in sample_specs():
+        if spec.name in AUTOPILOT_SAMPLES:
+            st = sensor_streams(spec, modes=AUTOPILOT_SAMPLES[spec.name])
+            # GPS is there: no EKF velocities; airspeed at ~10 Hz, the EKF's wind at ~5 Hz, as ArduPlane logs them
+            written.append(write_dataflash(st, out / f"{spec.name}.bin", omit=("XKF1",), arsp_every=max(1, round(spec.row_rate_hz / 10)),
+                                           ekf_every=max(1, round(spec.row_rate_hz / 5))))
+            written.append(write_tlog(st, out / f"{spec.name}.tlog"))
+    return written
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m model.logs.synth_autopilot [--out DIR]``: rewrite the sample logs' ``.bin`` and ``.tlog`` versions."""
+    ap = argparse.ArgumentParser(prog="python -m model.logs.synth_autopilot", description=main.__doc__)
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parents[2] / "sample_logs"),
+                    help="directory to write (default: the repository's sample_logs/)")
+    args = ap.parse_args(argv)
+    write_sample_files(args.out)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
