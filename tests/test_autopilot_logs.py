@@ -339,6 +339,15 @@ def test_missing_messages_are_named_with_what_the_log_has(st, tmp_path):
         load_log(write_ulog(st, tmp_path / "noatt.ulg", omit=("vehicle_attitude",)))
 
 
+def test_impossible_values_point_at_the_message_by_log_time_and_raw_stamp(st, tmp_path):
+    bad = dataclasses.replace(st, pitch_rad=st.pitch_rad.copy())
+    bad.pitch_rad[123] = math.radians(95)
+    with pytest.raises(LogError) as ei:
+        load_log(write_dataflash(bad, tmp_path / "p.bin"))
+    t_us = round(st.row_t_s[123] * 1e6)
+    assert str(ei.value) == f"p.bin: column 'ATT.Pitch' at 12.300 s (TimeUS {t_us}): |pitch| above 90 deg (95 deg)"
+
+
 def test_a_restart_inside_the_log_is_refused(st, tmp_path):
     data = write_dataflash(st, tmp_path / "a.bin").read_bytes()
     twice = tmp_path / "twice.bin"
