@@ -1,0 +1,149 @@
+"""Whole-process speed of ``robird``: start-up and the first plan, as ratios to plain Python imports.
+
+    python benchmarks/bench_startup.py                 # 7 rounds of every command
+    python benchmarks/bench_startup.py --repeats 11 --importtime
+    python benchmarks/bench_startup.py --reference     # also the 61 x 41 surface against the reference planner
+
+A user or a script meets ``robird`` as a whole process, so this times whole processes: each command
+is run ``--repeats`` times, the commands interleaved round by round (a machine shared with other jobs
+then slows every command alike), and the median wall time of each is compared with two baselines
+measured in the same rounds: ``python -c "import numpy"`` and ``python -c "import numpy,
+scipy.integrate"``. The targets (issue 12): ``robird --help`` and usage errors within the first
+baseline, ``robird plan`` on the default grid within twice the second.
+
+``--importtime`` adds, for each ``robird`` command, the heaviest imports of one run by ``python -X
+importtime`` (cumulative microseconds). ``--reference`` times the reference planner (``solve_ivp``, the
+seed's method) per candidate on a 3 x 3 grid in this process and reports how many of its candidates
+fit into the time of the whole 61 x 41 surface process, per candidate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _robird() -> list[str]:
+    """The installed ``robird`` script next to this interpreter, else ``python -m model``."""
+    script = Path(sys.executable).with_name("robird")
+    if script.exists():
+        return [str(script)]
+    found = shutil.which("robird")
+    return [found] if found else [sys.executable, "-m", "model"]
+
+
+def commands() -> dict[str, list[str]]:
+    """Label -> argv of every process timed; the first two are the baselines."""
+    py, rb = sys.executable, _robird()
+    return {
+        "python -c 'import numpy'": [py, "-c", "import numpy"],
+        "python -c 'import numpy, scipy.integrate'": [py, "-c", "import numpy, scipy.integrate"],
+        "robird --help": rb + ["--help"],
+        "robird plan --speed x (usage error)": rb + ["plan", "--speed", "x"],
+        "robird study reach --help": rb + ["study", "reach", "--help"],
+        "robird plan --json (21 x 17)": rb + ["plan", "--json"],
+        "robird plan --preset calibrated --json": rb + ["plan", "--preset", "calibrated", "--json"],
+        "robird study surface --pitches 61 --thrusts 41 --json": rb + ["study", "surface", "--pitches", "61", "--thrusts",
+                                                                      "41", "--json", "--quiet"],
+        "robird study reach --cells 10 10 --json": rb + ["study", "reach", "--cells", "10", "10", "--json", "--quiet"],
+    }
+
+
+def _run(argv: list[str]) -> float:
+    t = time.perf_counter()
+    subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT, env=_env(), check=False)
+    return time.perf_counter() - t
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env.pop("PYTHONPROFILEIMPORTTIME", None)
+    return env
+
+
+def heaviest_imports(argv: list[str], top: int = 8) -> list[tuple[str, float]]:
+    """The ``top`` top-level imports of one run with the largest cumulative time [s]."""
+    if argv[0] != sys.executable:
+        argv = [sys.executable, "-X", "importtime", "-m", "model", *argv[1:]]
+    else:
+        argv = [sys.executable, "-X", "importtime", *argv[1:]]
+    err = subprocess.run(argv, capture_output=True, text=True, cwd=ROOT, env=_env(), check=False).stderr
+    rows = []
+    for line in err.splitlines():
+        if not line.startswith("import time:") or "|" not in line or "cumulative" in line:
+            continue
+        _, cum, name = line[len("import time:"):].split("|")
+        if not name.startswith(" ") or name.startswith("  "):  # top level only: one space before the name
+            continue
+        rows.append((name.strip(), int(cum) * 1e-6))
+    return sorted(rows, key=lambda r: -r[1])[:top]
+
+
+def reference_seconds_per_candidate() -> float:
+    """The reference planner's time per candidate on a 3 x 3 grid of the default scenario [s]."""
+    sys.path.insert(0, str(ROOT))
+    from model.planning.planner import Grid, Scenario, plan
+
+    scenario = Scenario(grid=Grid(n_pitch=3, n_thrust=3))
+    t = time.perf_counter()
+    plan(scenario, integrator="reference", refine=False, trajectories=False)
+    return (time.perf_counter() - t) / 9
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeats", type=int, default=7, help="rounds (default %(default)s)")
+    ap.add_argument("--only", action="append", metavar="TEXT", help="time only the commands whose label contains TEXT "
+                    "(repeatable; the baselines always run)")
+    ap.add_argument("--importtime", action="store_true", help="also list the heaviest imports of each robird command")
+    ap.add_argument("--reference", action="store_true", help="also time the reference planner per candidate (~5 s)")
+    ap.add_argument("--json", action="store_true", help="print the medians as JSON")
+    args = ap.parse_args()
+    cmds = commands()
+    labels = list(cmds)
+    if args.only:
+        labels = labels[:2] + [k for k in labels[2:] if any(t in k for t in args.only)]
+    for label in labels:  # once untimed: compiled kernels and bytecode on disk, files in the page cache
+        _run(cmds[label])
+    times: dict[str, list[float]] = {k: [] for k in labels}
+    for _ in range(args.repeats):
+        for label in labels:
+            times[label].append(_run(cmds[label]))
+    med = {k: statistics.median(v) for k, v in times.items()}
+    b1, b2 = med[labels[0]], med[labels[1]]
+    print(f"whole processes, median of {args.repeats} interleaved rounds ({os.cpu_count()} cores, load average "
+          f"{os.getloadavg()[0]:.1f})")
+    print(f"  {'command':<58} {'median':>9} {'/ numpy':>8} {'/ numpy+scipy.integrate':>24}")
+    for label in labels:
+        print(f"  {label:<58} {med[label]:8.3f}s {med[label] / b1:7.2f}x {med[label] / b2:23.2f}x")
+    out = {"repeats": args.repeats, "median_s": med, "ratio_numpy": {k: v / b1 for k, v in med.items()},
+           "ratio_numpy_scipy_integrate": {k: v / b2 for k, v in med.items()}}
+    if args.reference:
+        ref = reference_seconds_per_candidate()
+        surf = next((k for k in labels if "surface" in k), None)
+        if surf is not None:
+            per = med[surf] / (61 * 41)
+            print(f"  reference planner: {ref:.3f} s per candidate; the surface process: {per * 1e3:.3f} ms per candidate, "
+                  f"{ref / per:.0f} x the reference")
+            out["reference_s_per_candidate"] = ref
+            out["surface_process_vs_reference"] = ref / per
+    if args.importtime:
+        for label in labels[2:]:
+            rows = heaviest_imports(cmds[label])
+            print(f"  heaviest imports of `{label}`: " + ", ".join(f"{n} {s * 1e3:.0f} ms" for n, s in rows))
+    if args.json:
+        print(json.dumps(out, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
