@@ -41,7 +41,7 @@ def _model_registrars() -> list[Callable]:
 
 
 def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
-    """The parser; plugins are imported only when ``argv`` names them (or asks for help)."""
+    """The parser; plugins are imported only when ``argv`` names them (all of them when ``argv`` is None)."""
     parser = _Parser(prog="robird", description="Energy-efficient climb-glide planning for the Robird ornithopter.")
     parser.add_argument("--version", action="version", version="robird-planner 0.1.0")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -49,10 +49,10 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     for reg in _model_registrars():
         reg(sub)
     words = [a for a in (argv or []) if not a.startswith("-")]
-    wanted = None if argv is None else (words[0] if words else None)
+    wanted = None if argv is None else (words[0] if words else "")
     for ep in entry_points(group="robird.commands"):
         if wanted is not None and ep.name != wanted:
-            # keep `robird plan` from importing the dashboard's GUI stack; `robird -h` lists it
+            # keep `robird plan` and `robird -h` from importing the dashboard's GUI stack; `robird -h` lists it
             sub.add_parser(ep.name, help=f"(plugin; run `robird {ep.name} -h`)")
             continue
         try:

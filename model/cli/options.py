@@ -32,7 +32,7 @@ def params_from_args(args: argparse.Namespace) -> Params:
 
 def add_scenario_options(p: argparse.ArgumentParser) -> None:
     """The scenario flags of ``robird plan`` (shared with ``robird study``)."""
-    from model.planning.planner import Grid, Scenario
+    from model.planning.scenario import Grid, Scenario
 
     d, g = Scenario(), Grid()
     p.add_argument("--start", nargs=2, type=float, metavar=("X", "H"), default=list(d.start_m), help="start x and altitude [m]")
@@ -52,7 +52,7 @@ def add_scenario_options(p: argparse.ArgumentParser) -> None:
 
 
 def scenario_from_args(args: argparse.Namespace):
-    from model.planning.planner import Grid, Scenario
+    from model.planning.scenario import Grid, Scenario
 
     grid = Grid(n_pitch=args.pitches, pitch_range_rad=tuple(args.pitch_range), n_thrust=args.thrusts,
                 thrust_range=tuple(args.thrust_range))

@@ -6,8 +6,6 @@ import argparse
 import json
 import sys
 
-import numpy as np
-
 from model.cli.options import CliError, add_params_options, params_with_wind
 
 __all__ = ["register"]
@@ -16,6 +14,8 @@ _SIM_COLUMNS = ("t_s", "x_m", "h_m", "vx_m_s", "vh_m_s", "u_b_m_s", "w_b_m_s", "
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from model.flight.integrate import simulate
 
     params = params_with_wind(args)

@@ -320,8 +320,7 @@ def _cmd_mission(args) -> int:
 
 def register(sub) -> None:
     """Add ``robird study`` with its sub-commands to the argparse sub-parsers ``sub``."""
-    from model.studies.common import DEFAULT_WORKERS
-    from model.studies.mission import DEFAULT_BATTERY_WH
+    from model.studies.defaults import DEFAULT_BATTERY_WH, DEFAULT_WORKERS
 
     p = sub.add_parser("study", help="the seed's studies: energy surface, thrust study, sensitivity, mission",
                        description="The seed report's studies (chapter 4.1) on the fast planner. Every study "

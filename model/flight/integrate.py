@@ -21,9 +21,7 @@ from enum import IntEnum
 from typing import Protocol
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from model.flight import kernels
 from model.flight.dynamics import (
     EVENT_REACHED_X,
     EVENT_REVERSED,
@@ -197,6 +195,8 @@ class _RecordDense:
         self.rec_t, self.rec_y, self.rec_f, self.rec_n = rec_t, rec_y, rec_f, rec_n
 
     def __call__(self, t: np.ndarray, runs: np.ndarray) -> np.ndarray:
+        from model.flight import kernels
+
         out = np.empty((4, runs.size))
         kernels.dense_eval(self.rec_t, self.rec_y, self.rec_f, self.rec_n, np.ascontiguousarray(runs, dtype=np.int64),
                            np.ascontiguousarray(t, dtype=float), out)
@@ -228,6 +228,8 @@ class FastIntegrator:
     name: str = "fast"
 
     def solve(self, y0, consts, t_max, x_stop=np.inf, record: bool = True) -> BatchSolution:
+        from model.flight import kernels  # numba and the compiled kernels load on the first solve, not at import
+
         y0 = np.ascontiguousarray(y0, dtype=float)
         n = y0.shape[1]
         t_max = np.ascontiguousarray(np.broadcast_to(np.asarray(t_max, dtype=float), (n,)))
@@ -303,6 +305,8 @@ class ReferenceIntegrator:
     name: str = "reference"
 
     def solve(self, y0, consts, t_max, x_stop=np.inf) -> BatchSolution:
+        from scipy.integrate import solve_ivp
+
         y0 = np.asarray(y0, dtype=float)
         n = y0.shape[1]
         t_max = np.broadcast_to(np.asarray(t_max, dtype=float), (n,))

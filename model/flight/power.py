@@ -17,13 +17,17 @@ With more than two throttle levels in a table the fits become least squares thro
 
 from __future__ import annotations
 
+import csv
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-import pandas as pd
+if TYPE_CHECKING:  # numpy and pandas are imported where used: `robird --help` needs neither
+    import numpy as np
+    import pandas as pd
 
 __all__ = ["POWER_KINDS", "PowerModel", "load_power_table", "power_points", "make_power_model"]
 
@@ -33,16 +37,34 @@ _TABLE = "seed_table_4_1.csv"
 
 @lru_cache(maxsize=None)
 def _default_table() -> pd.DataFrame:
+    import pandas as pd
+
     with resources.files("model").joinpath("data").joinpath(_TABLE).open("r", encoding="utf-8") as fh:
         return pd.read_csv(fh, comment="#")
 
 
+@lru_cache(maxsize=None)
+def _default_columns() -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Throttle and power columns of the shipped Table 4.1, read without pandas (every plan needs them)."""
+    with resources.files("model").joinpath("data").joinpath(_TABLE).open("r", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(line for line in fh if line.strip() and not line.lstrip().startswith("#")))
+    cols = tuple(tuple(float(r[c]) for r in rows) for c in ("throttle", "power_W"))
+    if not all(math.isfinite(v) for col in cols for v in col):
+        raise ValueError(f"power table {_TABLE}: columns 'throttle' and 'power_W' must be numeric and finite")
+    return cols[0], cols[1]
+
+
 def load_power_table(path: str | Path | None = None) -> pd.DataFrame:
     """Table 4.1 (or a table of the same columns: ``throttle``, ``power_W``, ...)."""
+    import pandas as pd
+
     return _checked(_default_table().copy() if path is None else pd.read_csv(path, comment="#"))
 
 
 def _checked(table: pd.DataFrame) -> pd.DataFrame:
+    import numpy as np
+    import pandas as pd
+
     for col in ("throttle", "power_W"):
         if col not in table.columns:
             raise ValueError(f"power table: missing column {col!r} (found {', '.join(map(str, table.columns))})")
@@ -53,10 +75,16 @@ def _checked(table: pd.DataFrame) -> pd.DataFrame:
 
 def power_points(table: pd.DataFrame | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Mean power per throttle level [W] (the seed averages the five full-throttle rows), origin excluded."""
-    table = load_power_table() if table is None else _checked(table)
-    grouped = table.groupby("throttle")["power_W"].mean()
-    grouped = grouped[grouped.index > 0]
-    return grouped.index.to_numpy(dtype=float), grouped.to_numpy(dtype=float)
+    import numpy as np
+
+    if table is None:
+        throttle, power = (np.asarray(c, dtype=float) for c in _default_columns())
+    else:
+        table = _checked(table)
+        throttle, power = (table[c].to_numpy(dtype=float) for c in ("throttle", "power_W"))
+    levels = np.unique(throttle)
+    levels = levels[levels > 0]
+    return levels, np.array([power[throttle == t].mean() for t in levels])
 
 
 @dataclass(frozen=True)
@@ -76,6 +104,8 @@ class PowerModel:
 
     def power_W(self, throttle: np.ndarray | float) -> np.ndarray:
         """Electrical power at ``throttle`` in [0, 1] [W]."""
+        import numpy as np
+
         t = np.asarray(throttle, dtype=float)
         return sum(c * t ** (k + 1) for k, c in enumerate(self.coefficients_W))
 
@@ -95,6 +125,8 @@ def make_power_model(kind: str, table: pd.DataFrame | None = None, cubic_a2_W: f
     cubic_a2_W : float
         The cubic's free t^2 coefficient [W]; see the module docstring for the default.
     """
+    import numpy as np
+
     if kind not in POWER_KINDS:
         raise ValueError(f"power: expected one of {', '.join(POWER_KINDS)}, got {kind!r}")
     if not np.isfinite(cubic_a2_W):

@@ -27,7 +27,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from model.flight.dynamics import (
     H_E,
@@ -67,6 +66,7 @@ __all__ = [
     "refine_plan",
     "evaluate_candidates",
     "validate_scenario",
+    "ClimbCache",
 ]
 
 # --------------------------------------------------------------------------------------------------
@@ -155,12 +155,45 @@ def _glide_constants(prob: _Problem, n: int):
     return mode_constants(prob.params, "glide", np.full(n, prob.glide_pitch))
 
 
-def _evaluate(prob: _Problem, integ: Integrator, pitches: np.ndarray, thrusts: np.ndarray) -> _Evaluated:
+class ClimbCache:
+    """The climbs from A of the last plans, shared by plans whose goals lie straight above one another.
+
+    A candidate climbs from A until the goal's x whatever the goal's altitude, so the plans of a column
+    of goals (a reach map's) fly the same climbs; only the switch-time search differs. Pass one cache to
+    each :func:`plan` of such a column: the grid's climbs are flown once (about a third of a plan). Keyed
+    on everything a climb depends on, so a wrong hit cannot happen; ``size`` climbs are kept (a
+    default grid's recorded climbs take about 6 MB).
+    """
+
+    def __init__(self, size: int = 1):
+        self.size = size
+        self.hits = 0
+        self._entries: dict = {}
+
+    def climbs(self, key, fly) -> BatchSolution:
+        """The climbs for ``key``, flown by ``fly()`` on a miss."""
+        if key in self._entries:
+            self.hits += 1
+            return self._entries[key]
+        climb = fly()
+        if len(self._entries) >= self.size:
+            self._entries.pop(next(iter(self._entries)))
+        self._entries[key] = climb
+        return climb
+
+
+def _evaluate(prob: _Problem, integ: Integrator, pitches: np.ndarray, thrusts: np.ndarray,
+              climbs: ClimbCache | None = None) -> _Evaluated:
     """Climb every candidate and search its switch time (vectorised over candidates)."""
     n = pitches.size
     c_climb = mode_constants(prob.params, "climb", pitches, thrusts)
     y0 = initial_state(0.0, prob.h_start, prob.airspeed, pitches)
-    climb = integ.solve(y0, c_climb, prob.max_time, x_stop=prob.x_goal)
+    if climbs is None:
+        climb = integ.solve(y0, c_climb, prob.max_time, x_stop=prob.x_goal)
+    else:
+        key = (prob.params, prob.h_start, prob.airspeed, prob.x_goal, prob.max_time, integ, pitches.tobytes(),
+               thrusts.tobytes())
+        climb = climbs.climbs(key, lambda: integ.solve(y0, c_climb, prob.max_time, x_stop=prob.x_goal))
     target = prob.h_goal + 0.5 * prob.tol
     band = 0.25 * prob.tol  # converged when the arrival is within [tol/4, 3 tol/4] above the goal
 
@@ -307,9 +340,9 @@ def _trajectories(prob: _Problem, integ: Integrator, ev: _Evaluated, runs: np.nd
 
 
 def _candidates(prob: _Problem, integ: Integrator, pitches: np.ndarray, thrusts: np.ndarray, frame: _Frame,
-                trajectories: str, top_speed: float) -> tuple[list[Candidate], _Evaluated]:
+                trajectories: str, top_speed: float, climbs: ClimbCache | None = None) -> tuple[list[Candidate], _Evaluated]:
     """Evaluate candidates; sample the flights of 'all' ok ones, only the 'best', or 'none'."""
-    ev = _evaluate(prob, integ, pitches, thrusts)
+    ev = _evaluate(prob, integ, pitches, thrusts, climbs)
     energy = prob.power.power_W(thrusts) * ev.t_switch
     ok_runs = np.nonzero(ev.status == "ok")[0]
     if trajectories == "best" and ok_runs.size:
@@ -345,6 +378,8 @@ def _glides_there(prob: _Problem) -> bool:
 
 def _glide_only(prob: _Problem, integ: Integrator, frame: _Frame, lo_pitch: float) -> tuple[Candidate | None, str]:
     """The glide pitch, between ``lo_pitch`` and the best glide, whose glide from A arrives at B."""
+    from scipy.optimize import brentq
+
     target = prob.h_goal + 0.5 * prob.tol
     band = 0.25 * prob.tol
 
@@ -423,6 +458,7 @@ def plan(
     integrator: str | Integrator = "fast",
     refine: bool = True,
     trajectories: bool = True,
+    climbs: ClimbCache | None = None,
 ) -> PlanResult:
     """Plan the least-energy climb-glide path from A to B (seed chapter 4).
 
@@ -438,6 +474,9 @@ def plan(
         Also refine the best grid node to the continuous optimum.
     trajectories : bool
         Sample the flight of every ok candidate.
+    climbs : ClimbCache, optional
+        Climbs shared with other plans of goals at the same x (a reach map's column); the result is the
+        same with or without.
 
     Returns
     -------
@@ -502,7 +541,7 @@ def plan(
 
     pitches, thrusts = (a.ravel() for a in np.meshgrid(scenario.grid.pitches(), scenario.grid.thrusts(), indexing="ij"))
     cands, ev = _candidates(prob, integ, pitches, thrusts, frame, trajectories="all" if trajectories else "best",
-                            top_speed=top)
+                            top_speed=top, climbs=climbs)
     ok = [c for c in cands if c.ok]
     if not ok:
         counts = {s: int(np.sum(ev.status == s)) for s in CANDIDATE_STATUSES if np.any(ev.status == s)}

@@ -8,11 +8,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from model.flight.params import Params, finite_float
 from model.flight.power import POWER_KINDS, PowerModel, make_power_model
+
+if TYPE_CHECKING:  # numpy is imported where used, so building the CLI's parser stays free of it
+    import numpy as np
 
 __all__ = ["Grid", "Scenario", "validate_scenario"]
 
@@ -39,9 +41,13 @@ class Grid:
     thrust_range: tuple[float, float] = (0.2, 1.0)
 
     def pitches(self) -> np.ndarray:
+        import numpy as np
+
         return np.linspace(*self.pitch_range_rad, self.n_pitch)
 
     def thrusts(self) -> np.ndarray:
+        import numpy as np
+
         return np.linspace(*self.thrust_range, self.n_thrust)
 
 
@@ -90,6 +96,8 @@ def _power_model(kind: str, cubic_a2_W: float) -> PowerModel:
 
 def validate_scenario(s: Scenario, params: Params | None = None) -> Scenario:
     """Check a scenario once at the entry point; ValueError names the argument."""
+    import numpy as np
+
     if not isinstance(s, Scenario):
         raise ValueError(f"scenario: expected a Scenario, got {type(s).__name__}")
     for name in ("start_m", "goal_m"):

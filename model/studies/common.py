@@ -31,6 +31,7 @@ from model.flight.power import POWER_KINDS, PowerModel, make_power_model
 from model.planning.planner import plan, refine_plan
 from model.planning.result import Candidate, PlanResult
 from model.planning.scenario import Scenario, validate_scenario
+from model.studies.defaults import DEFAULT_WORKERS
 
 __all__ = [
     "Progress",
@@ -53,12 +54,6 @@ __all__ = [
 
 #: ``progress(done, total)``, called after each unit of work (a plan, a variant, a sample).
 Progress = Callable[[int, int], None]
-
-#: Threads that run plans side by side. The fast integrator's kernels release the GIL, but a new
-#: coefficient set first spends most of its plan (about 150 of 200 ms) in the planner's numpy
-#: steady-flight search, which holds it; measured on 2 cores: 1.0-1.15x for new sets, so no pool
-#: by default (see the README's studies section). Pass ``workers=2`` to try.
-DEFAULT_WORKERS = 1
 
 
 # --------------------------------------------------------------------------------------------------

@@ -17,15 +17,9 @@ from model.planning.planner import plan
 from model.planning.result import PlanResult
 from model.planning.scenario import Scenario
 from model.studies.common import Progress, check_study_inputs, json_fields, json_scenario, run_all
+from model.studies.defaults import DEFAULT_BATTERY_WH
 
 __all__ = ["DEFAULT_BATTERY_WH", "MissionRow", "MissionSummary", "summarize_plan", "mission_summary"]
-
-
-#: Default battery [Wh]: a 4S lithium-polymer pack of 2200 mAh at 14.8 V nominal = 32.56 Wh. The seed
-#: gives no battery; this size is an assumption, chosen because at the seed's full-throttle 126 W it
-#: lasts 15.5 min, about the flight time public descriptions of the Robird quote (~15 min). A parameter
-#: everywhere (``--battery-wh``).
-DEFAULT_BATTERY_WH = 4 * 3.7 * 2.2
 
 
 @dataclass(frozen=True)
