@@ -38,8 +38,8 @@ _PUBLIC = {
     "Candidate": "model.planning.result",
     "plan": "model.planning.planner",
     "refine_plan": "model.planning.planner",
-    "load_log": "model.logs.loader",
-    "FlightLog": "model.logs.loader",
+    "load_log": "model.logs.load",
+    "FlightLog": "model.logs.flight_log",
     "fit": "model.logs.identify",
     "FitResult": "model.logs.identify",
 }
