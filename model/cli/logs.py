@@ -6,8 +6,13 @@ import argparse
 import json
 import math
 
+from typing import TYPE_CHECKING
+
 from model.cli.options import CliError, add_params_options, params_from_args
-from model.logs import FlightLog, SegmentOptions, load_log, parse_mapping, parse_units
+from model.logs.flight_log import SegmentOptions
+
+if TYPE_CHECKING:
+    from model.logs import FlightLog
 
 __all__ = ["register", "format_inspect", "format_fit"]
 
@@ -36,6 +41,8 @@ def _segment_options(args: argparse.Namespace) -> SegmentOptions:
 
 
 def _load_all(args: argparse.Namespace) -> list[FlightLog]:
+    from model.logs import load_log, parse_mapping, parse_units
+
     columns, units = parse_mapping(args.columns), parse_units(args.units)
     logs = []
     for path in args.logs:

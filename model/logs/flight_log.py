@@ -16,9 +16,8 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-import numpy as np
-
-if TYPE_CHECKING:  # only annotations need pandas: importing this module stays light
+if TYPE_CHECKING:  # only annotations need pandas (numpy is imported where used): importing this module stays light
+    import numpy as np
     import pandas as pd
 
 __all__ = ["LogError", "SegmentOptions", "Segment", "SkippedSegment", "FlightLog", "smoothed_derivative", "vertical_speed"]
@@ -133,6 +132,8 @@ class Segment:
     @property
     def climb_rate_m_s(self) -> float:
         """Mean vertical speed, the slope of a straight line through the altitude [m/s]."""
+        import numpy as np
+
         return float(np.polyfit(self.t_s - self.t0_s, self.altitude_m, 1)[0])
 
     @property
@@ -252,6 +253,8 @@ def smoothed_derivative(values: np.ndarray, dt_s: float, window_s: float, polyor
     """
     w = _odd_window(window_s / dt_s, values.size, polyorder)
     if w <= polyorder:
+        import numpy as np
+
         return np.gradient(values, dt_s)
     from scipy.signal import savgol_filter  # scipy.signal takes a second to import: only when used
 
@@ -265,6 +268,8 @@ def vertical_speed(altitude_m: np.ndarray, dt_s: float, options: SegmentOptions)
 
 def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list[SkippedSegment]]:
     """The log cut where the throttle crosses ``options.glide_throttle``; each stretch trimmed, kept or skipped."""
+    import numpy as np
+
     d = log.data
     t = d["time_s"].to_numpy()
     thr = d["throttle"].to_numpy()
