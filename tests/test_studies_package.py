@@ -8,7 +8,7 @@ import pytest
 
 import model.studies as studies
 
-STUDY_MODULES = ("surface", "thrust", "sensitivity", "monte_carlo_study", "mission", "report")
+STUDY_MODULES = ("surface", "thrust", "sensitivity", "monte_carlo_study", "mission", "report", "reach", "sweep")
 
 
 def test_importing_the_package_imports_nothing_heavy():

@@ -50,6 +50,8 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
         reg(sub)
     words = [a for a in (argv or []) if not a.startswith("-")]
     wanted = None if argv is None else (words[0] if words else "")
+    if wanted and wanted in sub.choices:
+        return parser  # one of the model's commands: no plugin needed (scanning the installed packages takes 50-150 ms)
     for ep in entry_points(group="robird.commands"):
         if wanted is not None and ep.name != wanted:
             # keep `robird plan` and `robird -h` from importing the dashboard's GUI stack; `robird -h` lists it

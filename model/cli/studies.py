@@ -1,4 +1,4 @@
-"""``robird study surface|thrust|sensitivity|mission``: the seed's studies from the command line.
+"""``robird study surface|thrust|sensitivity|mission|reach``: the seed's studies, and reach maps, from the command line.
 
 Every study takes the scenario flags of ``robird plan`` and prints a readable report, or ``--json`` /
 ``--csv``; ``--html FILE`` also writes a self-contained plotly page (:mod:`model.studies.report`). Progress
@@ -20,7 +20,7 @@ from model.cli.options import add_scenario_options, params_with_wind, scenario_f
 from model.flight.params import params_from_dict
 
 __all__ = ["register", "load_fit_json", "format_surface", "format_thrust", "format_sensitivity", "format_monte_carlo",
-           "format_mission"]
+           "format_mission", "format_reach"]
 
 
 # --------------------------------------------------------------------------------------------------
@@ -315,6 +315,116 @@ def _cmd_mission(args) -> int:
 
 
 # --------------------------------------------------------------------------------------------------
+# reach
+
+
+#: Characters of the text map: the cheapest plan's battery share in tenths of the map's highest, and the kinds.
+_REACH_DIGITS = "0123456789"
+_REACH_MARKS = {"glide-only": "g", "unreachable": ".", "failed": "x", "cancelled": " "}
+
+
+def format_reach(r) -> str:
+    """The readable report of ``robird study reach``: counts, the cheapest and dearest cells, a text map."""
+    import numpy as np
+
+    s = r.scenario
+    lines = [f"Reach from A=({s.start_m[0]:g}, {s.start_m[1]:g}) m, initial airspeed {s.airspeed_m_s:g} m/s, "
+             f"{s.power} power, {s.grid.n_pitch}x{s.grid.n_thrust} grid, {'refined optimum' if r.refine else 'grid optimum'}: "
+             f"{r.x_m.size} x {r.h_m.size} cells over x {r.x_m[0]:g}..{r.x_m[-1]:g} m, altitude {r.h_m[0]:g}..{r.h_m[-1]:g} m "
+             f"(cell centres)",
+             f"  {r.n_cells} cells in {r.elapsed_s:.1f} s ({r.scheduler}, {r.workers} worker(s), {r.n_tasks} tasks): "
+             + ", ".join(f"{n} {k}" for k, n in r.counts().items()),
+             f"  battery {r.battery_Wh:.2f} Wh x {r.usable_fraction:g} usable"]
+    climb = np.where(r.kind == "climb-glide", r.energy_J, np.nan)
+    if np.isfinite(climb).any():
+        top = float(np.nanmax(climb))
+        j, i = np.unravel_index(int(np.nanargmax(climb)), climb.shape)
+        lines.append(f"  dearest cell ({r.x_m[i]:g}, {r.h_m[j]:g}) m: {top:.1f} J, {100 * r.battery_share[j, i]:.2f} % of "
+                     f"the battery, throttle {r.thrust[j, i]:.3f}, pitch {r.pitch_rad[j, i]:+.4f} rad")
+        lines.append(f"  map (altitude down the rows, x along them): digit d = climb-glide at d/10..(d+1)/10 of "
+                     f"{top:.0f} J, g glide-only, . unreachable, x failed")
+        for j in range(r.h_m.size - 1, -1, -1):
+            row = "".join(_REACH_DIGITS[min(9, int(10 * r.energy_J[j, i] / top))] if r.kind[j, i] == "climb-glide"
+                          else _REACH_MARKS.get(str(r.kind[j, i]), "?") for i in range(r.x_m.size))
+            lines.append(f"  {r.h_m[j]:8.1f} m |{row}|")
+    if r.probability is not None:
+        p = r.probability
+        lines.append(f"  Monte Carlo: {r.n_valid} valid of {r.n_samples} draws of the {r.monte_carlo['mode']} set's "
+                     f"{', '.join(r.monte_carlo['names'])}; cells reached in every draw: {int(np.sum(p >= 1))}, in none: "
+                     f"{int(np.sum(p <= 0))}, in between: {int(np.sum((p > 0) & (p < 1)))}")
+    failed = [(r.x_m[i], r.h_m[j], r.error[j, i]) for j, i in zip(*np.nonzero(r.kind == "failed"))]
+    for x, h, e in failed[:5]:
+        lines.append(f"  failed cell ({x:g}, {h:g}) m: {e}")
+    if len(failed) > 5:
+        lines.append(f"  ... and {len(failed) - 5} more failed cells (--json lists every error)")
+    for n in r.notes:
+        lines.append(f"  note: {n}")
+    lines.append("  --json, --csv or --html for every cell")
+    return "\n".join(lines)
+
+
+def _cmd_reach(args) -> int:
+    from model.studies.reach import reach_map
+
+    scenario, params = scenario_from_args(args), params_with_wind(args)
+    fit = load_fit_json(args.monte_carlo) if args.monte_carlo else None
+    if fit is not None:
+        params = fit.pop("params", params)
+    if args.reference:
+        raise ValueError("--reference: a reach map plans every cell; use the fast integrator")
+    r = reach_map(scenario, params, x_range_m=args.x_range, h_range_m=args.h_range, cells=tuple(args.cells),
+                  battery_Wh=args.battery_wh, usable_fraction=args.usable, refine=args.refine, monte_carlo=fit,
+                  n_samples=args.samples, seed=args.seed, scheduler=args.scheduler, workers=args.workers,
+                  progress=_Progress("reach", "cells", not args.quiet))
+    n_failed = int((r.kind == "failed").sum())
+    if not args.quiet:
+        print(f"reach: {r.n_cells} cells in {r.elapsed_s:.2f} s on {r.scheduler}"
+              + (f"; {n_failed} cells failed (see their error)" if n_failed else ""), file=sys.stderr)
+    return _emit(args, r, format_reach(r), r.to_frame() if args.csv else None, "Robird: reach map", r.feasible)
+
+
+def _scheduler_arg(text: str) -> str:
+    from model.studies.defaults import REACH_SCHEDULERS
+
+    if text in REACH_SCHEDULERS or "://" in text:
+        return text
+    raise argparse.ArgumentTypeError(f"expected one of {', '.join(REACH_SCHEDULERS)} or tcp://HOST:PORT, got {text!r}")
+
+
+def _add_reach_parser(ss) -> None:
+    from model.studies.defaults import DEFAULT_BATTERY_WH, DEFAULT_REACH_CELLS, DEFAULT_REACH_SAMPLES, SERIAL_MAX_PLANS
+
+    r = ss.add_parser("reach", help="the cheapest plan from A to every goal cell of the vertical plane (a reach map)",
+                      description="For every goal cell (cell centres over --x-range x --h-range) the cheapest plan from "
+                      "--start: its kind, energy, throttle, pitch and battery share; with --monte-carlo the probability "
+                      "of reaching each cell within the battery. --goal only marks B in the --html figure.")
+    add_scenario_options(r)
+    r.add_argument("--x-range", nargs=2, type=float, metavar=("LO", "HI"), default=None,
+                   help="goal x range [m] (default: 150 m behind A to 450 m ahead)")
+    r.add_argument("--h-range", nargs=2, type=float, metavar=("LO", "HI"), default=None,
+                   help="goal altitude range [m] (default: 0 to 80 m above A)")
+    r.add_argument("--cells", nargs=2, type=int, metavar=("NX", "NH"), default=list(DEFAULT_REACH_CELLS),
+                   help="cells along x and altitude (default %(default)s)")
+    r.add_argument("--battery-wh", type=float, default=DEFAULT_BATTERY_WH, metavar="WH",
+                   help="battery energy [Wh] (default %(default).2f: a 4S 2200 mAh LiPo, an assumption)")
+    r.add_argument("--usable", type=float, default=1.0, metavar="F", help="usable share of the battery (default 1)")
+    r.add_argument("--refine", action="store_true", help="each cell's refined optimum (slower) instead of its best grid node")
+    r.add_argument("--monte-carlo", metavar="FIT.json", help="also the probability of reaching each cell, from a fitted "
+                   "set's uncertainty (the `robird fit --json` output, see the README)")
+    r.add_argument("--samples", type=int, default=DEFAULT_REACH_SAMPLES, metavar="N",
+                   help="Monte Carlo draws (default %(default)s; each plans every cell)")
+    r.add_argument("--seed", type=int, default=0, metavar="S", help="Monte Carlo random seed (default %(default)s)")
+    r.add_argument("--scheduler", type=_scheduler_arg, default="auto", metavar="S",
+                   help=f"serial, local (a Dask LocalCluster on this machine's cores) or tcp://HOST:PORT (a running "
+                   f"Dask cluster); default auto: serial up to {SERIAL_MAX_PLANS} plans, else local. Dask is the "
+                   "optional extra `pip install -e .[dask]`")
+    r.add_argument("--workers", type=int, default=None, metavar="N", help="worker processes of --scheduler local "
+                   "(default: the machine's cores)")
+    _add_output_options(r)
+    r.set_defaults(func=_cmd_reach)
+
+
+# --------------------------------------------------------------------------------------------------
 # registration
 
 
@@ -322,7 +432,7 @@ def register(sub) -> None:
     """Add ``robird study`` with its sub-commands to the argparse sub-parsers ``sub``."""
     from model.studies.defaults import DEFAULT_BATTERY_WH, DEFAULT_WORKERS
 
-    p = sub.add_parser("study", help="the seed's studies: energy surface, thrust study, sensitivity, mission",
+    p = sub.add_parser("study", help="the seed's studies: energy surface, thrust study, sensitivity, mission; reach maps",
                        description="The seed report's studies (chapter 4.1) on the fast planner. Every study "
                        "computes all three power models (--power has no effect here; --cubic-a2 sets the cubic's "
                        "free coefficient).")
@@ -367,3 +477,5 @@ def register(sub) -> None:
     m.add_argument("--no-refine", action="store_true", help="use the best grid node, not the refined optimum")
     _add_output_options(m)
     m.set_defaults(func=_cmd_mission)
+
+    _add_reach_parser(ss)

@@ -18,6 +18,13 @@ monte_carlo_study
 mission
     :func:`mission_summary`, :func:`summarize_plan`: the best plan's energy against the physical floor
     and a battery.
+reach
+    :func:`reach_map`: the cheapest plan from A to every goal cell of the vertical plane, with Monte
+    Carlo the probability of reaching each within the battery.
+sweep
+    :func:`run_tasks`: a study's tasks serially or on Dask (``dask.distributed``), in order.
+defaults
+    The defaults the CLI's parser shows (battery, workers, reach cells), free of imports.
 report
     Plotly figures and self-contained HTML pages of the studies' results.
 
@@ -40,9 +47,13 @@ _MODULE_OF = {
     **dict.fromkeys(("MonteCarloStudy", "monte_carlo", "monte_carlo_from_fit"), "monte_carlo_study"),
     **dict.fromkeys(("DEFAULT_BATTERY_WH", "MissionRow", "MissionSummary", "summarize_plan", "mission_summary"),
                     "mission"),
+    **dict.fromkeys(("REACH_KINDS", "MIN_TASK_CELLS", "MAX_TASK_CELLS", "ReachMap", "ReachTask", "CellResult",
+                     "reach_map", "reach_tasks", "run_reach_task", "choose_scheduler", "default_ranges"), "reach"),
+    **dict.fromkeys(("DASK_HINT", "TaskOutcome", "SweepResult", "check_scheduler", "dask_available", "run_tasks"),
+                    "sweep"),
     **dict.fromkeys(("POWER_COLOURS", "make_surface_figure", "make_thrust_figure", "make_shortcut_table_figure",
                      "make_sensitivity_table_figure", "make_tornado_figure", "make_monte_carlo_figure",
-                     "make_mission_figure", "figures_for", "html_page", "write_html"), "report"),
+                     "make_mission_figure", "make_reach_figure", "figures_for", "html_page", "write_html"), "report"),
 }
 
 __all__ = list(_MODULE_OF)

@@ -7,8 +7,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from model.flight.integrate import Trajectory
 from model.flight.params import Params
@@ -18,6 +17,9 @@ from model.planning.result import PlanResult
 from model.planning.scenario import Scenario
 from model.studies.common import Progress, check_study_inputs, json_fields, json_scenario, run_all
 from model.studies.defaults import DEFAULT_BATTERY_WH
+
+if TYPE_CHECKING:  # pandas only for to_frame: a study that only prints JSON never loads it
+    import pandas as pd
 
 __all__ = ["DEFAULT_BATTERY_WH", "MissionRow", "MissionSummary", "summarize_plan", "mission_summary"]
 
@@ -113,6 +115,8 @@ class MissionSummary:
                 "warnings": list(self.warnings), "elapsed_s": self.elapsed_s}
 
     def to_frame(self) -> pd.DataFrame:
+        import pandas as pd
+
         return pd.DataFrame([r.to_dict() for r in self.rows])
 
 

@@ -21,6 +21,7 @@ from plotly.subplots import make_subplots
 
 from model.studies.mission import MissionSummary
 from model.studies.monte_carlo_study import MonteCarloStudy
+from model.studies.reach import ReachMap
 from model.studies.sensitivity import SensitivityStudy
 from model.studies.surface import EnergySurface
 from model.studies.thrust import ThrustStudy
@@ -34,6 +35,7 @@ __all__ = [
     "make_tornado_figure",
     "make_monte_carlo_figure",
     "make_mission_figure",
+    "make_reach_figure",
     "figures_for",
     "html_page",
     "write_html",
@@ -217,6 +219,64 @@ def make_mission_figure(summary: MissionSummary) -> go.Figure:
     return fig
 
 
+def _reach_hover(r: ReachMap) -> list[list[str]]:
+    text = []
+    for j in range(r.h_m.size):
+        row = []
+        for i in range(r.x_m.size):
+            k = str(r.kind[j, i])
+            parts = [f"B = ({r.x_m[i]:.1f}, {r.h_m[j]:.1f}) m", k]
+            if math.isfinite(r.energy_J[j, i]):
+                parts.append(f"{r.energy_J[j, i]:.1f} J, {100 * r.battery_share[j, i]:.2f} % of the battery")
+                parts.append(f"throttle {r.thrust[j, i]:.3f}, pitch {r.pitch_rad[j, i]:+.4f} rad")
+            if r.probability is not None and math.isfinite(r.probability[j, i]):
+                parts.append(f"reached within the battery in {100 * r.probability[j, i]:.0f} % of {r.n_valid} draws")
+            if r.error[j, i]:
+                parts.append(html.escape(str(r.error[j, i])))
+            row.append("<br>".join(parts))
+        text.append(row)
+    return text
+
+
+def make_reach_figure(r: ReachMap, goal_m: tuple[float, float] | None = None) -> go.Figure:
+    """Heatmap of the cheapest plan's energy over the goal cells seen from the side, A and B marked.
+
+    Unreachable (and failed or cancelled) cells stay blank, glide-only cells are 0 J. With a Monte
+    Carlo set a second heatmap shows the probability of reaching each cell within the battery.
+    ``goal_m`` is the goal B to mark (default: the scenario's goal).
+    """
+    goal = tuple(r.scenario.goal_m) if goal_m is None else tuple(goal_m)
+    mc = r.probability is not None
+    fig = make_subplots(rows=2 if mc else 1, cols=1, shared_xaxes=True, vertical_spacing=0.1,
+                        subplot_titles=["energy of the cheapest plan [J]"]
+                        + (["probability of reaching the cell within the battery"] if mc else []))
+    hover = _reach_hover(r)
+    bar_y = 0.78 if mc else 0.5
+    bar_len = 0.45 if mc else 1.0
+    fig.add_trace(go.Heatmap(x=r.x_m, y=r.h_m, z=r.energy_J, colorscale="Viridis", hoverinfo="text", text=hover,
+                             colorbar=dict(title="J", y=bar_y, len=bar_len), name="energy"), row=1, col=1)
+    rows = [1, 2] if mc else [1]
+    if mc:
+        fig.add_trace(go.Heatmap(x=r.x_m, y=r.h_m, z=r.probability, zmin=0, zmax=1, colorscale="RdYlGn",
+                                 hoverinfo="text", text=hover, colorbar=dict(title="P", y=0.22, len=0.45),
+                                 name="probability"), row=2, col=1)
+    (xa, ha) = r.scenario.start_m
+    for row in rows:
+        fig.add_trace(go.Scatter(x=[xa], y=[ha], mode="markers+text", text=["A"], textposition="top center",
+                                 marker=dict(size=12, color="#1f77b4", line=dict(color="white", width=2)),
+                                 name="start A", showlegend=row == 1), row=row, col=1)
+        fig.add_trace(go.Scatter(x=[goal[0]], y=[goal[1]], mode="markers+text", text=["B"], textposition="top center",
+                                 marker=dict(size=14, symbol="star", color="#d62728", line=dict(color="white", width=1)),
+                                 name="goal B", showlegend=row == 1), row=row, col=1)
+        fig.update_yaxes(title_text="altitude [m]", row=row, col=1)
+    fig.update_xaxes(title_text="x [m]", row=rows[-1], col=1)
+    counts = ", ".join(f"{n} {k}" for k, n in r.counts().items())
+    fig.update_layout(title=f"Reach from A = ({xa:g}, {ha:g}) m, {r.scenario.airspeed_m_s:g} m/s, {r.scenario.power} power, "
+                            f"battery {r.battery_Wh:.2f} Wh: {counts}",
+                      height=800 if mc else 480, legend=dict(orientation="h", y=-0.12))
+    return fig
+
+
 # --------------------------------------------------------------------------------------------------
 # pages
 
@@ -233,6 +293,8 @@ def figures_for(result: Any) -> list[go.Figure]:
         return [make_monte_carlo_figure(result)]
     if isinstance(result, MissionSummary):
         return [make_mission_figure(result)]
+    if isinstance(result, ReachMap):
+        return [make_reach_figure(result)]
     raise ValueError(f"result: no report for {type(result).__name__}")
 
 
