@@ -61,9 +61,11 @@ def sharing(scenario: Scenario, params: Params, cells: tuple[int, int]) -> None:
         return (time.perf_counter() - t) / n
 
     run(False, True)  # warm
-    t_none = min(run(True, False) for _ in range(2))
-    t_steady = min(run(False, False) for _ in range(2))
-    t_all = min(run(False, True) for _ in range(2))
+    t_none = t_steady = t_all = np.inf
+    for _ in range(3):  # interleaved rounds, the best of each: other jobs on the machine slow all three alike
+        t_none = min(t_none, run(True, False))
+        t_steady = min(t_steady, run(False, False))
+        t_all = min(t_all, run(False, True))
     climb_glide = int((probe.kind == "climb-glide").sum())
     print(f"sharing, {cells[0]} x {cells[1]} cells ({climb_glide} climb-glide), {scenario.grid.n_pitch} x "
           f"{scenario.grid.n_thrust} grid, time per cell:")
