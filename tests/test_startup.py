@@ -50,6 +50,8 @@ def test_the_planner_loads_numba_on_its_first_solve_and_never_pandas():
     assert after_plan & {"pandas", "scipy.optimize", "scipy.integrate", "plotly", "viser", "distributed"} == set()
 
 
-def test_studies_load_plotly_only_for_html():
-    loaded = _loaded_after(_cli(["study", "reach", "--cells", "2", "2", "--pitches", "5", "--thrusts", "3", "--json"]))
-    assert "plotly" not in loaded and "pandas" not in loaded and "distributed" not in loaded
+@pytest.mark.parametrize("argv", [["study", "reach", "--cells", "2", "2"], ["study", "surface"], ["study", "thrust"],
+                                  ["study", "mission"]])
+def test_studies_load_pandas_only_for_csv_and_plotly_only_for_html(argv):
+    loaded = _loaded_after(_cli(argv + ["--pitches", "5", "--thrusts", "3", "--json"]))
+    assert "numba" in loaded and loaded & {"pandas", "plotly", "distributed", "viser"} == set()

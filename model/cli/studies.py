@@ -68,7 +68,7 @@ def _emit(args, result, text: str, frame, title: str, feasible: bool, notes=()) 
     if args.json:
         print(json.dumps(result.to_dict(), indent=2))
     elif args.csv:
-        sys.stdout.write(frame.to_csv(index=False))
+        sys.stdout.write((frame() if callable(frame) else frame).to_csv(index=False))  # pandas only for --csv
     else:
         print(text)
     if args.html:
@@ -117,7 +117,7 @@ def _cmd_surface(args) -> int:
     scenario, params = scenario_from_args(args), params_with_wind(args)
     r = energy_surface(scenario, params, refine=args.refine, integrator=_integrator(args),
                        progress=_Progress("surface", "plans", not args.quiet))
-    return _emit(args, r, format_surface(r), r.to_frame(), "Robird: climb energy over pitch and throttle", r.feasible)
+    return _emit(args, r, format_surface(r), r.to_frame, "Robird: climb energy over pitch and throttle", r.feasible)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -148,7 +148,7 @@ def _cmd_thrust(args) -> int:
     scenario, params = scenario_from_args(args), params_with_wind(args)
     r = thrust_study(scenario, params, refine=not args.no_refine, integrator=_integrator(args),
                      progress=_Progress("thrust study", "plans", not args.quiet))
-    return _emit(args, r, format_thrust(r), r.to_frame(), "Robird: thrust study", r.feasible)
+    return _emit(args, r, format_thrust(r), r.to_frame, "Robird: thrust study", r.feasible)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -311,7 +311,7 @@ def _cmd_mission(args) -> int:
     m = mission_summary(scenario, params, battery_Wh=args.battery_wh, usable_fraction=args.usable,
                         refine=not args.no_refine, integrator=_integrator(args),
                         progress=_Progress("mission", "plans", not args.quiet))
-    return _emit(args, m, format_mission(m), m.to_frame(), "Robird: mission energy", bool(m.rows))
+    return _emit(args, m, format_mission(m), m.to_frame, "Robird: mission energy", bool(m.rows))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -380,7 +380,7 @@ def _cmd_reach(args) -> int:
     if not args.quiet:
         print(f"reach: {r.n_cells} cells in {r.elapsed_s:.2f} s on {r.scheduler}"
               + (f"; {n_failed} cells failed (see their error)" if n_failed else ""), file=sys.stderr)
-    return _emit(args, r, format_reach(r), r.to_frame() if args.csv else None, "Robird: reach map", r.feasible)
+    return _emit(args, r, format_reach(r), r.to_frame, "Robird: reach map", r.feasible)
 
 
 def _scheduler_arg(text: str) -> str:

@@ -6,10 +6,9 @@ import dataclasses
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from model.flight.params import COEFFICIENT_NAMES, Params, validate_params
 from model.flight.power import POWER_KINDS
@@ -26,6 +25,9 @@ from model.studies.common import (
     run_all,
     solve,
 )
+
+if TYPE_CHECKING:  # pandas only for to_frame: a study that prints JSON or text never loads it
+    import pandas as pd
 
 __all__ = ["MonteCarloStudy", "monte_carlo", "monte_carlo_from_fit"]
 
@@ -101,6 +103,8 @@ class MonteCarloStudy:
 
     def to_frame(self) -> pd.DataFrame:
         """One row per (draw, power model) with the drawn coefficients."""
+        import pandas as pd
+
         parts = []
         for i, k in enumerate(self.powers):
             d = {"sample": np.arange(self.n_samples), "power": k, "valid": self.valid}

@@ -7,8 +7,7 @@ import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from model.flight.params import COEFFICIENT_NAMES, Params, finite_float, validate_params
 from model.flight.power import POWER_KINDS
@@ -23,6 +22,9 @@ from model.studies.common import (
     run_all,
     solve,
 )
+
+if TYPE_CHECKING:  # pandas only for to_frame: a study that prints JSON or text never loads it
+    import pandas as pd
 
 __all__ = [
     "SEED_COEFFICIENTS",
@@ -230,9 +232,13 @@ class SensitivityStudy:
                 "warnings": list(self.warnings)}
 
     def to_frame(self) -> pd.DataFrame:
+        import pandas as pd
+
         return pd.DataFrame([r.to_dict() for r in self.rows])
 
     def tornado_frame(self) -> pd.DataFrame:
+        import pandas as pd
+
         return pd.DataFrame([b.to_dict() for b in self.bars])
 
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from model.flight.params import Params
 from model.flight.power import POWER_KINDS
@@ -21,6 +21,9 @@ from model.studies.common import (
     power_models,
     solve,
 )
+
+if TYPE_CHECKING:  # pandas only for to_frame: a study that prints JSON or text never loads it
+    import pandas as pd
 
 __all__ = ["EnergySurface", "energy_surface"]
 
@@ -100,6 +103,8 @@ class EnergySurface:
 
     def to_frame(self) -> pd.DataFrame:
         """Long table: one row per (power, pitch, thrust)."""
+        import pandas as pd
+
         pp, tt = np.meshgrid(self.pitches_rad, self.thrusts, indexing="ij")
         parts = [pd.DataFrame({"power": k, "pitch_rad": pp.ravel(), "thrust": tt.ravel(), "status": self.status.ravel(),
                                "switch_time_s": self.switch_time_s.ravel(), "energy_J": self.energy(k).ravel()})

@@ -6,10 +6,9 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
-from scipy.interpolate import PchipInterpolator
 
 from model.flight.params import Params
 from model.flight.power import POWER_KINDS, PowerModel
@@ -25,6 +24,9 @@ from model.studies.common import (
     power_models,
     solve,
 )
+
+if TYPE_CHECKING:  # pandas only for to_frame: a study that prints JSON or text never loads it
+    import pandas as pd
 
 __all__ = ["ThrustStudy", "thrust_study"]
 
@@ -120,6 +122,8 @@ class ThrustStudy:
 
     def to_frame(self) -> pd.DataFrame:
         """One row per (power, thrust)."""
+        import pandas as pd
+
         return pd.concat([pd.DataFrame({"power": k, "thrust": self.thrusts, "best_pitch_rad": self.best_pitch_rad,
                                         "min_switch_time_s": self.min_switch_time_s, "energy_J": self.energy_J[i]})
                           for i, k in enumerate(self.powers)], ignore_index=True)
@@ -140,6 +144,8 @@ def _shortest_climbs(pitches: np.ndarray, t_sw: np.ndarray) -> tuple[np.ndarray,
 def _shortcut_curve(thrusts: np.ndarray, t_min: np.ndarray, best_pitch: np.ndarray, models: Mapping[str, PowerModel],
                     n_fine: int) -> tuple[np.ndarray, np.ndarray, dict[str, Optimum | None]]:
     """The seed's figure 4.10 as a continuous curve and its minimum per power model."""
+    from scipy.interpolate import PchipInterpolator
+
     ok = np.isfinite(t_min)
     kinds = list(models)
     if ok.sum() == 0:
