@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from importlib.metadata import entry_points
 from typing import Callable, Sequence
 
 from model.cli.options import CliError
@@ -52,6 +51,8 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     wanted = None if argv is None else (words[0] if words else "")
     if wanted and wanted in sub.choices:
         return parser  # one of the model's commands: no plugin needed (scanning the installed packages takes 50-150 ms)
+    from importlib.metadata import entry_points
+
     for ep in entry_points(group="robird.commands"):
         if wanted is not None and ep.name != wanted:
             # keep `robird plan` and `robird -h` from importing the dashboard's GUI stack; `robird -h` lists it
