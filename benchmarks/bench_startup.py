@@ -3,6 +3,7 @@
     python benchmarks/bench_startup.py                 # 7 rounds of every command
     python benchmarks/bench_startup.py --repeats 11 --importtime
     python benchmarks/bench_startup.py --reference     # also the 61 x 41 surface against the reference planner
+    python benchmarks/bench_startup.py --before DIR    # also each robird command of another source tree
 
 A user or a script meets ``robird`` as a whole process, so this times whole processes: each command
 is run ``--repeats`` times, the commands interleaved round by round (a machine shared with other jobs
@@ -14,7 +15,9 @@ baseline, ``robird plan`` on the default grid within twice the second.
 ``--importtime`` adds, for each ``robird`` command, the heaviest imports of one run by ``python -X
 importtime`` (cumulative microseconds). ``--reference`` times the reference planner (``solve_ivp``, the
 seed's method) per candidate on a 3 x 3 grid in this process and reports how many of its candidates
-fit into the time of the whole 61 x 41 surface process, per candidate.
+fit into the time of the whole 61 x 41 surface process, per candidate. ``--before DIR`` adds, for every
+``robird`` command, the same command run as ``python -m model`` in another source tree (an export of an
+earlier commit, say ``git archive COMMIT | tar -x -C DIR``), timed in the same rounds.
 """
 
 from __future__ import annotations
@@ -58,10 +61,14 @@ def commands() -> dict[str, list[str]]:
     }
 
 
-def _run(argv: list[str]) -> float:
+def _run(argv: list[str], cwd: Path = ROOT) -> float:
     t = time.perf_counter()
-    subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT, env=_env(), check=False)
+    subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=cwd, env=_env(), check=False)
     return time.perf_counter() - t
+
+
+def _cwd(label: str, before: Path | None) -> Path:
+    return before if before is not None and label.startswith("before: ") else ROOT
 
 
 def _env() -> dict[str, str]:
@@ -106,18 +113,24 @@ def main() -> int:
                     "(repeatable; the baselines always run)")
     ap.add_argument("--importtime", action="store_true", help="also list the heaviest imports of each robird command")
     ap.add_argument("--reference", action="store_true", help="also time the reference planner per candidate (~5 s)")
+    ap.add_argument("--before", metavar="DIR", type=Path, help="also time each robird command in this source tree")
     ap.add_argument("--json", action="store_true", help="print the medians as JSON")
     args = ap.parse_args()
     cmds = commands()
     labels = list(cmds)
     if args.only:
         labels = labels[:2] + [k for k in labels[2:] if any(t in k for t in args.only)]
+    if args.before is not None:
+        for label in labels[2:]:
+            if "reach" not in label:  # the earlier tree has no reach command
+                cmds[f"before: {label}"] = [sys.executable, "-m", "model", *cmds[label][len(_robird()):]]
+        labels = labels[:2] + [x for k in labels[2:] for x in (f"before: {k}", k) if x in cmds]
     for label in labels:  # once untimed: compiled kernels and bytecode on disk, files in the page cache
-        _run(cmds[label])
+        _run(cmds[label], _cwd(label, args.before))
     times: dict[str, list[float]] = {k: [] for k in labels}
     for _ in range(args.repeats):
         for label in labels:
-            times[label].append(_run(cmds[label]))
+            times[label].append(_run(cmds[label], _cwd(label, args.before)))
     med = {k: statistics.median(v) for k, v in times.items()}
     b1, b2 = med[labels[0]], med[labels[1]]
     print(f"whole processes, median of {args.repeats} interleaved rounds ({os.cpu_count()} cores, load average "
@@ -137,7 +150,7 @@ def main() -> int:
             out["reference_s_per_candidate"] = ref
             out["surface_process_vs_reference"] = ref / per
     if args.importtime:
-        for label in labels[2:]:
+        for label in [k for k in labels[2:] if not k.startswith("before: ")]:
             rows = heaviest_imports(cmds[label])
             print(f"  heaviest imports of `{label}`: " + ", ".join(f"{n} {s * 1e3:.0f} ms" for n, s in rows))
     if args.json:
