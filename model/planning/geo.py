@@ -29,8 +29,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-import numpy as np
-
 from model.flight.params import finite_float
 from model.planning.scenario import Scenario
 
@@ -102,6 +100,8 @@ def wgs84_radius_m(lat_deg: float, sphere_bearing: float) -> float:
 
 def haversine_m(lat1_deg, lon1_deg, lat2_deg, lon2_deg, radius_m: float = EARTH_MEAN_RADIUS_M):
     """Great-circle distance [m] on a sphere of ``radius_m``; arrays broadcast."""
+    import numpy as np  # here, not at the top: building the CLI's parser reads ALT_REFS
+
     p1, p2 = np.radians(lat1_deg), np.radians(lat2_deg)
     dp, dl = p2 - p1, np.radians(np.asarray(lon2_deg, float) - np.asarray(lon1_deg, float))
     a = np.sin(dp / 2) ** 2 + np.cos(p1) * np.cos(p2) * np.sin(dl / 2) ** 2
@@ -110,6 +110,8 @@ def haversine_m(lat1_deg, lon1_deg, lat2_deg, lon2_deg, radius_m: float = EARTH_
 
 def initial_bearing_deg(lat1_deg, lon1_deg, lat2_deg, lon2_deg):
     """Initial great-circle bearing from point 1 to point 2 [deg, clockwise from north, 0-360)."""
+    import numpy as np
+
     p1, p2 = np.radians(lat1_deg), np.radians(lat2_deg)
     dl = np.radians(np.asarray(lon2_deg, float) - np.asarray(lon1_deg, float))
     y = np.sin(dl) * np.cos(p2)
@@ -122,6 +124,8 @@ def destination_deg(lat_deg: float, lon_deg: float, bearing_deg: float, distance
 
     Returns (lat, lon) [deg], arrays shaped like ``distance_m``; negative distances go backwards.
     """
+    import numpy as np
+
     d = np.asarray(distance_m, dtype=float) / radius_m
     p1, l1, b = math.radians(lat_deg), math.radians(lon_deg), math.radians(bearing_deg)
     p2 = np.arcsin(np.sin(p1) * np.cos(d) + np.cos(p1) * np.sin(d) * math.cos(b))
@@ -302,6 +306,8 @@ class GeoLeg:
         lat, lon = destination_deg(self.home_lat_deg, self.home_lon_deg, self.sphere_bearing_deg, x_m, self.radius_m)
         if h_m is None:
             return lat, lon
+        import numpy as np
+
         return lat, lon, np.broadcast_arrays(np.asarray(h_m, dtype=float), lat)[0].copy()
 
     def describe(self) -> str:
