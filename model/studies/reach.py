@@ -240,7 +240,9 @@ class CellResult:
 def _plan_cell(scenario: Scenario, params: Params, goal: tuple[float, float], refine: bool, climbs) -> CellResult:
     from model.planning.planner import plan
 
-    r = plan(dataclasses.replace(scenario, goal_m=goal), params, refine=refine, trajectories=False, climbs=climbs)
+    # no physical checks: a cell reports no findings, and they would cost a fifth of each new set's plan
+    r = plan(dataclasses.replace(scenario, goal_m=goal), params, refine=refine, trajectories=False, checks=False,
+             climbs=climbs)
     best = r.refined.candidate if refine and r.refined is not None else r.best
     if best is None:
         return CellResult("unreachable", math.nan, math.nan, math.nan)
