@@ -16,8 +16,8 @@ from model.studies.reach import MIN_TASK_CELLS, reach_map, reach_tasks
 from model.studies.sweep import run_tasks
 
 SMALL = Grid(n_pitch=7, n_thrust=5)
-SCEN = Scenario(grid=SMALL)
-RANGES = dict(x_range_m=(-150.0, 450.0), h_range_m=(-30.0, 90.0), cells=(6, 4))  # x = 0 is straight above A
+SCEN = Scenario(start_m=(0.0, 60.0), grid=SMALL)
+RANGES = dict(x_range_m=(-150.0, 450.0), h_range_m=(0.0, 120.0), cells=(6, 4))  # x = 0 is straight above A
 
 
 @pytest.fixture(scope="module")
@@ -159,6 +159,8 @@ def test_bad_reach_inputs():
         reach_map(SCEN, Params(), cells=(0, 3))
     with pytest.raises(ValueError, match="x_range"):
         reach_map(SCEN, Params(), x_range_m=(10.0, 10.0))
+    with pytest.raises(ValueError, match="h_range.*min_altitude_m"):
+        reach_map(SCEN, Params(), h_range_m=(-10.0, 50.0), cells=(2, 2))
     with pytest.raises(ValueError, match="scheduler"):
         reach_map(SCEN, Params(), cells=(2, 2), scheduler="nowhere")
     with pytest.raises(ValueError, match="battery_Wh"):

@@ -417,7 +417,7 @@ def _add_reach_parser(ss) -> None:
     r.add_argument("--x-range", nargs=2, type=float, metavar=("LO", "HI"), default=None,
                    help="goal x range [m] (default: 150 m behind A to 450 m ahead)")
     r.add_argument("--h-range", nargs=2, type=float, metavar=("LO", "HI"), default=None,
-                   help="goal altitude range [m] (default: 0 to 80 m above A)")
+                   help="goal altitude range [m] (default: the lowest allowed altitude, 0 m, to 80 m above A)")
     r.add_argument("--cells", nargs=2, type=int, metavar=("NX", "NH"), default=list(DEFAULT_REACH_CELLS),
                    help="cells along x and altitude (default %(default)s)")
     r.add_argument("--battery-wh", type=float, default=DEFAULT_BATTERY_WH, metavar="WH",

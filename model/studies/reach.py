@@ -326,10 +326,11 @@ def _cell_centres(name: str, rng: Sequence[float], n: int) -> np.ndarray:
     return lo + (np.arange(n) + 0.5) * (hi - lo) / n
 
 
-def default_ranges(start_m: Sequence[float]) -> tuple[tuple[float, float], tuple[float, float]]:
-    """The map's default extent around a start A: x from 150 m behind to 450 m ahead, altitude 0 to 80 m above A."""
+def default_ranges(start_m: Sequence[float], min_altitude_m: float = 0.0) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The map's default extent around a start A: x from 150 m behind to 450 m ahead, altitude from the
+    lowest allowed (``min_altitude_m``, the ground by default) to 80 m above A."""
     xa, ha = (float(v) for v in start_m)
-    return (xa - 150.0, xa + 450.0), (0.0 if ha > 0 else ha - 80.0, ha + 80.0)
+    return (xa - 150.0, xa + 450.0), (float(min_altitude_m), max(ha, float(min_altitude_m)) + 80.0)
 
 
 def reach_map(
@@ -359,6 +360,7 @@ def reach_map(
         The flight model.
     x_range_m, h_range_m : (float, float), optional
         The map's extent in x and altitude [m]; cells are centred in it (default: :func:`default_ranges`).
+        The altitude range may not reach below the scenario's ``min_altitude_m``.
     cells : (int, int)
         Cells along x and along the altitude, each 1-1000.
     battery_Wh : float
@@ -400,9 +402,12 @@ def reach_map(
         nx, nh = cells
     except (TypeError, ValueError):
         raise ValueError(f"cells: expected (NX, NH), got {cells!r}") from None
-    x_default, h_default = default_ranges(scenario.start_m)
+    x_default, h_default = default_ranges(scenario.start_m, scenario.min_altitude_m)
     x_m = _cell_centres("x", x_default if x_range_m is None else x_range_m, nx)
     h_m = _cell_centres("h", h_default if h_range_m is None else h_range_m, nh)
+    if h_range_m is not None and h_range_m[0] < scenario.min_altitude_m:
+        raise ValueError(f"h_range: LO {h_range_m[0]:g} m is below the scenario's min_altitude_m "
+                         f"{scenario.min_altitude_m:g} m (no goal may lie there)")
     if workers is not None:
         workers = check_int("workers", workers, 1)
 
