@@ -53,7 +53,7 @@ def commands() -> dict[str, list[str]]:
         "robird --help": rb + ["--help"],
         "robird plan --speed x (usage error)": rb + ["plan", "--speed", "x"],
         "robird study reach --help": rb + ["study", "reach", "--help"],
-        "robird plan --json (21 x 17)": rb + ["plan", "--json"],
+        "robird plan --json (default grid)": rb + ["plan", "--json"],
         "robird plan --preset calibrated --json": rb + ["plan", "--preset", "calibrated", "--json"],
         "robird study surface --pitches 61 --thrusts 41 --json": rb + ["study", "surface", "--pitches", "61", "--thrusts",
                                                                       "41", "--json", "--quiet"],
