@@ -18,9 +18,8 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-import numpy as np
-
-if TYPE_CHECKING:  # only annotations need pandas: importing this module stays light
+if TYPE_CHECKING:  # only annotations need pandas (numpy is imported where used): importing this module stays light
+    import numpy as np
     import pandas as pd
 
 __all__ = ["LogError", "SegmentOptions", "ModeChange", "Segment", "SkippedSegment", "FlightLog", "smoothed_derivative",
@@ -167,6 +166,8 @@ class Segment:
     @property
     def climb_rate_m_s(self) -> float:
         """Mean vertical speed, the slope of a straight line through the altitude [m/s]."""
+        import numpy as np
+
         return float(np.polyfit(self.t_s - self.t0_s, self.altitude_m, 1)[0])
 
     @property
@@ -305,6 +306,8 @@ def smoothed_derivative(values: np.ndarray, dt_s: float, window_s: float, polyor
     """
     w = _odd_window(window_s / dt_s, values.size, polyorder)
     if w <= polyorder:
+        import numpy as np
+
         return np.gradient(values, dt_s)
     from scipy.signal import savgol_filter  # scipy.signal takes a second to import: only when used
 
@@ -318,6 +321,8 @@ def vertical_speed(altitude_m: np.ndarray, dt_s: float, options: SegmentOptions)
 
 def _cuts(log: FlightLog, climbing: np.ndarray, options: SegmentOptions) -> dict[int, list[str]]:
     """Sample index -> the rules that cut the log there: ``throttle`` and ``MODE A->B``."""
+    import numpy as np
+
     cuts: dict[int, list[str]] = {int(i): ["throttle"] for i in np.flatnonzero(np.diff(climbing.astype(np.int8))) + 1}
     if options.split_on_mode and log.modes:
         t = log.data["time_s"].to_numpy()
@@ -331,6 +336,8 @@ def _cuts(log: FlightLog, climbing: np.ndarray, options: SegmentOptions) -> dict
 def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list[SkippedSegment]]:
     """The log cut where the throttle crosses ``options.glide_throttle`` and where the flight mode
     changes; each stretch trimmed, kept or skipped."""
+    import numpy as np
+
     d = log.data
     t = d["time_s"].to_numpy()
     thr = d["throttle"].to_numpy()

@@ -7,8 +7,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from model.flight.checks import Finding
 from model.flight.integrate import Trajectory
@@ -26,15 +25,12 @@ from model.studies.common import (
     run_all,
     unique_findings,
 )
+from model.studies.defaults import DEFAULT_BATTERY_WH
+
+if TYPE_CHECKING:  # pandas only for to_frame: a study that only prints JSON never loads it
+    import pandas as pd
 
 __all__ = ["DEFAULT_BATTERY_WH", "MissionRow", "MissionSummary", "summarize_plan", "mission_summary"]
-
-
-#: Default battery [Wh]: a 4S lithium-polymer pack of 2200 mAh at 14.8 V nominal = 32.56 Wh. The seed
-#: gives no battery; this size is an assumption, chosen because at the seed's full-throttle 126 W it
-#: lasts 15.5 min, about the flight time public descriptions of the Robird quote (~15 min). A parameter
-#: everywhere (``--battery-wh``).
-DEFAULT_BATTERY_WH = 4 * 3.7 * 2.2
 
 
 @dataclass(frozen=True)
@@ -131,6 +127,8 @@ class MissionSummary:
                 "warnings": list(self.warnings), "findings": json_findings(self.findings), "elapsed_s": self.elapsed_s}
 
     def to_frame(self) -> pd.DataFrame:
+        import pandas as pd
+
         return pd.DataFrame([r.to_dict() for r in self.rows])
 
 
