@@ -7,7 +7,9 @@ file once and either returns a complete :class:`FlightLog` (SI units, one unifor
 Segments follow the seed (section 3.1): a log splits into glide (throttle ~ 0) and climb
 (throttle > 0) segments; within a segment the pitch is averaged and held; the vertical velocity is
 the derivative of the altitude, smoothed by a Savitzky-Golay filter; the initial condition is the
-mean of the first ``n_initial`` (default 100) samples.
+mean of the first ``n_initial`` (default 100) samples. A log from an autopilot also knows its flight
+modes (:class:`ModeChange`); a mode switch is cut as well (the autopilot then holds another pitch or
+speed), and every segment says which rule cut it at either end (``throttle``, ``MODE A->B``).
 """
 
 from __future__ import annotations
@@ -20,7 +22,8 @@ if TYPE_CHECKING:  # only annotations need pandas (numpy is imported where used)
     import numpy as np
     import pandas as pd
 
-__all__ = ["LogError", "SegmentOptions", "Segment", "SkippedSegment", "FlightLog", "smoothed_derivative", "vertical_speed"]
+__all__ = ["LogError", "SegmentOptions", "ModeChange", "Segment", "SkippedSegment", "FlightLog", "smoothed_derivative",
+           "vertical_speed"]
 
 
 class LogError(ValueError):
@@ -49,6 +52,8 @@ class SegmentOptions:
     n_initial : int
         Samples averaged for the initial condition (the seed's 100), capped at a tenth of the
         segment so a short segment is not summarised by its own mean.
+    split_on_mode : bool
+        Also cut where the autopilot's flight mode changes (logs that record modes).
     """
 
     glide_throttle: float = 0.02
@@ -57,6 +62,7 @@ class SegmentOptions:
     smooth_s: float = 1.0
     polyorder: int = 2
     n_initial: int = 100
+    split_on_mode: bool = True
 
     def __post_init__(self) -> None:
         for name in ("glide_throttle", "min_segment_s", "trim_s", "smooth_s"):
@@ -69,6 +75,24 @@ class SegmentOptions:
             raise ValueError(f"polyorder: must be an integer >= 1, got {self.polyorder!r}")
         if int(self.n_initial) != self.n_initial or self.n_initial < 1:
             raise ValueError(f"n_initial: must be an integer >= 1, got {self.n_initial!r}")
+        if not isinstance(self.split_on_mode, bool):
+            raise ValueError(f"split_on_mode: must be True or False, got {self.split_on_mode!r}")
+
+
+@dataclass(frozen=True)
+class ModeChange:
+    """The autopilot entered a flight mode (a DataFlash MODE message, a tlog HEARTBEAT, a ULog vehicle_status).
+
+    Attributes
+    ----------
+    t_s : float
+        When, in log time [s] (the time base of :attr:`FlightLog.data`; negative: before its first sample).
+    mode : str
+        The mode's name (``FBWA``, ``AUTO``; a number where the firmware's names are unknown).
+    """
+
+    t_s: float
+    mode: str
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,6 +127,13 @@ class Segment:
         Initial condition: the mean of the first ``n_initial`` samples [m/s].
     power_W : float
         Mean electrical power voltage * current [W]; NaN without those columns.
+    flight_mode : str
+        The autopilot's flight mode during the segment ('' when the log has none; ``A->B`` when it
+        changes inside, which happens only with ``split_on_mode`` off).
+    cut_start, cut_end : str
+        The rule that cut the segment at its start and end: ``throttle`` (the throttle crossed
+        ``glide_throttle``), ``MODE A->B`` (a flight-mode switch), both joined by `` + ``, or
+        ``log start`` / ``log end``.
     """
 
     log_name: str
@@ -120,6 +151,9 @@ class Segment:
     vx0_m_s: float = 0.0
     vh0_m_s: float = 0.0
     power_W: float = float("nan")
+    flight_mode: str = ""
+    cut_start: str = ""
+    cut_end: str = ""
 
     @property
     def duration_s(self) -> float:
@@ -143,12 +177,15 @@ class Segment:
 
 @dataclass(frozen=True)
 class SkippedSegment:
-    """A stretch too short to be a segment."""
+    """A stretch too short to be a segment (``flight_mode``, ``cut_start``, ``cut_end`` as in :class:`Segment`)."""
 
     mode: str
     t0_s: float
     t1_s: float
     reason: str
+    flight_mode: str = ""
+    cut_start: str = ""
+    cut_end: str = ""
 
 
 @dataclass(eq=False)
@@ -161,7 +198,8 @@ class FlightLog:
         Display name (the file name by default).
     data : DataFrame
         Uniform time base: ``time_s`` (from 0) and ``ground_speed_m_s``, ``altitude_m``, ``pitch_rad``,
-        ``throttle``, and ``airspeed_m_s``, ``voltage_V``, ``current_A`` where the log has them, plus
+        ``throttle``, and ``airspeed_m_s``, ``voltage_V``, ``current_A``, ``wind_n_m_s``, ``wind_e_m_s``
+        (the autopilot's wind estimate, towards north and east [m/s]) where the log has them, plus
         ``vertical_speed_m_s`` (smoothed derivative of the altitude over the whole log, for display;
         segments differentiate each segment on its own).
     raw : DataFrame
@@ -183,6 +221,12 @@ class FlightLog:
         Median row rate of the file [Hz].
     rate_hz : float
         Rate of the uniform time base [Hz].
+    modes : tuple of ModeChange
+        The autopilot's flight modes in time order, the first one in force at the log's start
+        (empty for a log without modes, such as a CSV).
+    source_t0_s : float
+        The source's own clock at the log's time 0 [s]: its first kept time stamp (``TimeUS`` since
+        boot, the Unix time a tlog packet arrived, a CSV's time column), to line the log up with others.
     """
 
     name: str
@@ -196,6 +240,8 @@ class FlightLog:
     notes: list[str]
     source_rate_hz: float
     rate_hz: float
+    modes: tuple[ModeChange, ...] = ()
+    source_t0_s: float = 0.0
     _cache: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -206,6 +252,13 @@ class FlightLog:
     @property
     def has_power(self) -> bool:
         return "voltage_V" in self.data.columns and "current_A" in self.data.columns
+
+    def flight_modes_between(self, t0_s: float, t1_s: float) -> list[str]:
+        """The autopilot's flight modes in force from log time ``t0_s`` to ``t1_s`` [s], in order ([] without modes)."""
+        out = [m.mode for m in self.modes if t0_s < m.t_s <= t1_s]
+        before = [m.mode for m in self.modes if m.t_s <= t0_s]
+        first = before[-1] if before else (self.modes[0].mode if self.modes and not out else None)
+        return ([first] if first is not None else []) + out
 
     def split(self, options: SegmentOptions | None = None) -> tuple[list[Segment], list[SkippedSegment]]:
         """Segments and the stretches skipped as too short."""
@@ -266,8 +319,23 @@ def vertical_speed(altitude_m: np.ndarray, dt_s: float, options: SegmentOptions)
     return smoothed_derivative(altitude_m, dt_s, options.smooth_s, options.polyorder)
 
 
+def _cuts(log: FlightLog, climbing: np.ndarray, options: SegmentOptions) -> dict[int, list[str]]:
+    """Sample index -> the rules that cut the log there: ``throttle`` and ``MODE A->B``."""
+    import numpy as np
+
+    cuts: dict[int, list[str]] = {int(i): ["throttle"] for i in np.flatnonzero(np.diff(climbing.astype(np.int8))) + 1}
+    if options.split_on_mode and log.modes:
+        t = log.data["time_s"].to_numpy()
+        for prev, change in zip(log.modes[:-1], log.modes[1:]):
+            i = int(np.searchsorted(t, change.t_s))  # the first sample in the new mode
+            if 0 < i < t.size:
+                cuts.setdefault(i, []).append(f"MODE {prev.mode}->{change.mode}")
+    return cuts
+
+
 def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list[SkippedSegment]]:
-    """The log cut where the throttle crosses ``options.glide_throttle``; each stretch trimmed, kept or skipped."""
+    """The log cut where the throttle crosses ``options.glide_throttle`` and where the flight mode
+    changes; each stretch trimmed, kept or skipped."""
     import numpy as np
 
     d = log.data
@@ -275,7 +343,8 @@ def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list
     thr = d["throttle"].to_numpy()
     dt = 1.0 / log.rate_hz
     climbing = thr > options.glide_throttle
-    edges = np.flatnonzero(np.diff(climbing.astype(np.int8))) + 1
+    cuts = _cuts(log, climbing, options)
+    edges = np.array(sorted(cuts), dtype=int)
     starts = np.concatenate([[0], edges])
     ends = np.concatenate([edges, [t.size]])
     power = d["voltage_V"].to_numpy() * d["current_A"].to_numpy() if log.has_power else None
@@ -283,12 +352,15 @@ def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list
     skipped: list[SkippedSegment] = []
     for i0, i1 in zip(starts, ends):
         mode = "climb" if climbing[i0] else "glide"
+        why = {"flight_mode": "->".join(log.flight_modes_between(float(t[i0]), float(t[i1 - 1]))),
+               "cut_start": " + ".join(cuts[i0]) if i0 in cuts else "log start",
+               "cut_end": " + ".join(cuts[i1]) if i1 in cuts else "log end"}
         n_trim = int(round(options.trim_s / dt))
         j0, j1 = i0 + n_trim, i1 - n_trim
         if j1 - j0 < 2 or (t[j1 - 1] - t[j0]) < options.min_segment_s:
             skipped.append(SkippedSegment(mode, float(t[i0]), float(t[i1 - 1]),
                                           f"shorter than {options.min_segment_s:g} s" +
-                                          (f" after trimming {options.trim_s:g} s at each end" if n_trim else "")))
+                                          (f" after trimming {options.trim_s:g} s at each end" if n_trim else ""), **why))
             continue
         sl = slice(j0, j1)
         alt = d["altitude_m"].to_numpy()[sl]
@@ -303,7 +375,6 @@ def _split(log: FlightLog, options: SegmentOptions) -> tuple[list[Segment], list
             throttle=0.0 if mode == "glide" else float(np.mean(thr[sl])),
             t_s=t[sl].copy(), vx_m_s=vx.copy(), vh_m_s=vh, altitude_m=alt.copy(),
             vx0_m_s=float(np.mean(vx[:n0])), vh0_m_s=float(np.mean(vh[:n0])),
-            power_W=float(np.mean(power[sl])) if power is not None else float("nan"),
+            power_W=float(np.mean(power[sl])) if power is not None else float("nan"), **why,
         ))
     return segs, skipped
-
