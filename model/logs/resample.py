@@ -14,6 +14,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
+from model.flight.input_bounds import shown
 from model.logs.flight_log import FlightLog, LogError, SegmentOptions, smoothed_derivative, vertical_speed
 from model.logs.schema import FIELDS, OPTIONAL_FIELDS, Column
 
@@ -24,11 +25,13 @@ _EARTH_RADIUS_M = 6371008.8  # mean Earth radius (IUGG), for the local flat-Eart
 # Limits of the time base, so a few rows cannot ask for terabytes (the rate is 1 / median step).
 #: Highest rate of the uniform time base [Hz]: autopilots log attitude at up to a few hundred Hz and
 #: GPS, baro and throttle at 5-50 Hz; the model's fastest dynamics (the body-z velocity) settle in
-#: hundredths of a second. Faster sources are resampled to this rate, and a note says so.
+#: hundredths of a second. Faster sources (and faster rates a reader asks for) are resampled to this
+#: rate, and a note says so; a user's ``rate_hz`` above it is refused by :func:`model.logs.load.load_log`.
 MAX_RATE_HZ = 1000.0
-#: Rows closer than 1 / this [Hz] (median) are refused: no flight log's fields come that fast; such
-#: stamps are a time column read in the wrong unit (microseconds read as seconds, ...).
-MAX_ROW_RATE_HZ = 100_000.0
+#: Rows closer than 1 / this [Hz] (median, 0.5 us) are refused: loggers stamp in microseconds, so such
+#: stamps are a time column read in the wrong unit (microseconds read as seconds, ...). Interleaved
+#: messages a few microseconds apart (a log with a row per message) pass, and are resampled.
+MAX_ROW_RATE_HZ = 2_000_000.0
 #: Most samples of the time base: 33 min at 1 kHz, 22 h at 25 Hz; about 16 MB per column.
 MAX_SAMPLES = 2_000_000
 
@@ -103,7 +106,7 @@ def build_flight_log(label: str, values: dict[str, np.ndarray], columns: dict[st
     data["vertical_speed_m_s"] = vertical_speed(data["altitude_m"].to_numpy(), dt, SegmentOptions())
     return FlightLog(name=label, data=data, raw=raw, mapping=mapping, units={k: c.unit for k, c in columns.items()},
                      mapping_origin={k: c.origin for k, c in columns.items()}, rows_read=rows_read, rows_dropped=dropped,
-                     notes=notes, source_rate_hz=source_rate, rate_hz=rate)
+                     notes=notes, source_rate_hz=source_rate, rate_hz=rate, source_t0_s=float(values["time"][0]))
 
 
 def _time_base_rate(label: str, columns: dict[str, Column], t_s: np.ndarray, rate_hz: float | None,
@@ -112,18 +115,18 @@ def _time_base_rate(label: str, columns: dict[str, Column], t_s: np.ndarray, rat
     step_s = float(np.median(np.diff(t_s)))
     if not step_s * MAX_ROW_RATE_HZ >= 1.0:  # also catches a step so small that 1 / step is infinite
         time_col = columns["time"]
-        raise LogError(f"{label}: column {time_col.source!r}: rows {step_s:.3g} s apart (median), faster than "
-                       f"{MAX_ROW_RATE_HZ:,.0f} Hz; no flight log is that fast: check the time column's unit "
+        raise LogError(f"{label}: column {shown(time_col.source)}: rows {step_s:.3g} s apart (median), finer than "
+                       f"any logger's clock (microseconds): check the time column's unit "
                        f"(read as {time_col.unit}; pass --units time=...)")
     source_rate = float(f"{1.0 / step_s:.3g}")  # 3 digits: jittered stamps give 24.97 Hz
-    if rate_hz is not None:
-        if not 0 < rate_hz <= MAX_RATE_HZ:
-            raise ValueError(f"rate_hz: must lie in (0, {MAX_RATE_HZ:g}] Hz, got {rate_hz!r}")
-        return float(rate_hz), source_rate
-    if source_rate > MAX_RATE_HZ:
-        notes.append(f"rows at {source_rate:g} Hz resampled to {MAX_RATE_HZ:g} Hz, the highest rate of the time base")
+    rate = source_rate if rate_hz is None else float(rate_hz)
+    if not rate > 0:
+        raise ValueError(f"rate_hz: must be a positive number, got {rate_hz!r}")
+    if rate > MAX_RATE_HZ:
+        which = "rows" if rate_hz is None else "the rate asked for"
+        notes.append(f"{which} at {rate:g} Hz resampled to {MAX_RATE_HZ:g} Hz, the highest rate of the time base")
         return MAX_RATE_HZ, source_rate
-    return source_rate, source_rate
+    return rate, source_rate
 
 
 def _derived_ground_speed(values: dict[str, np.ndarray], columns: dict[str, Column],
