@@ -243,6 +243,9 @@ def test_the_map_figure_draws_the_track_and_the_points():
         (["--home", "52", "6.875", "--heading", "75", "--alt-ref", "amsl"], "--alt-ref"),
         (["--home", "52", "6.875", "--heading", "75", "--goal-geo", "52", "6.9", "50"], "not allowed"),
         (["--home", "52", "6.875", "--heading", "75", "--goal", "100", "500", "--export", "x.plan"], "--export"),
+        (["--home", "52", "6.875", "--heading", "75", "--export", "no/such/folder/x.plan"],
+         "--export no/such/folder/x.plan: folder"),
+        (["--home", "52", "6.875", "--heading", "75", "--export", "/proc/x.plan"], "--export /proc/x.plan: cannot write"),
     ],
 )
 def test_bad_leg_arguments_give_one_line(cli, tmp_path, monkeypatch, argv, needle):

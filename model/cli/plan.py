@@ -77,7 +77,13 @@ def _export_formats(args: argparse.Namespace, leg) -> list[str]:
     if leg is None:
         raise CliError("--export: needs --home LAT LON [ALT] with --heading DEG or --goal-geo LAT LON ALT, "
                        "to place the leg on the map")
-    return [check_export_path(path, "--export") for path in args.export]
+    formats = [check_export_path(path, "--export") for path in args.export]
+    for path in args.export:
+        # refuse before planning: a plan can take seconds, a typo in the folder should not
+        folder = Path(path).resolve().parent
+        if not folder.is_dir():
+            raise CliError(f"--export {path}: folder {str(folder)!r} does not exist")
+    return formats
 
 
 def _leg_outputs(args: argparse.Namespace, result, leg, wind, track, exports: list[str]) -> dict:
@@ -110,7 +116,10 @@ def _leg_outputs(args: argparse.Namespace, result, leg, wind, track, exports: li
     source = args.params or f"preset {args.preset or DEFAULT_PRESET}"
     written = []
     for path in args.export:
-        Path(path).write_text(export_text(path, mission, polar, source=source), encoding="utf-8")
+        try:
+            Path(path).write_text(export_text(path, mission, polar, source=source), encoding="utf-8")
+        except OSError as exc:
+            raise CliError(f"--export {path}: cannot write ({exc.strerror or exc})") from None
         written.append(str(path))
     lines += [""] + [f"  {line}" for line in mission.describe()]
     out["mission"] = [{"command": it.command, "frame": it.frame, "params": list(it.params), "label": it.label}
