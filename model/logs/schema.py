@@ -3,7 +3,7 @@
 The canonical log (what ``sample_logs/`` and ``robird fit`` speak natively) is a CSV with the header::
 
     time_s, ground_speed_m_s, altitude_m, pitch_rad, throttle          required (throttle 0..1)
-    airspeed_m_s, voltage_V, current_A                                 optional
+    airspeed_m_s, voltage_V, current_A, wind_n_m_s, wind_e_m_s        optional
 
 Instead of ``ground_speed_m_s`` a log may carry north/east velocities (``vn``, ``ve``), north/east
 positions (``north``, ``east``) or latitude/longitude (``lat``, ``lon``); the horizontal ground speed
@@ -55,6 +55,8 @@ FIELDS: dict[str, _Field] = {
     "airspeed": _Field("airspeed_m_s", "speed"),
     "voltage": _Field("voltage_V", "voltage"),
     "current": _Field("current_A", "current"),
+    "wind_n": _Field("wind_n_m_s", "speed"),
+    "wind_e": _Field("wind_e_m_s", "speed"),
     "vn": _Field("north_velocity_m_s", "speed"),
     "ve": _Field("east_velocity_m_s", "speed"),
     "north": _Field("north_m", "length"),
@@ -67,7 +69,7 @@ CANONICAL_HEADER = ("time_s", "ground_speed_m_s", "altitude_m", "pitch_rad", "th
 _REQUIRED = ("time", "altitude", "pitch", "throttle")  # plus one source of ground speed
 _SPEED_SOURCES = (("speed",), ("vn", "ve"), ("north", "east"), ("lat", "lon"))
 #: Optional fields a FlightLog carries on its time base when the log has them.
-OPTIONAL_FIELDS = ("airspeed", "voltage", "current")
+OPTIONAL_FIELDS = ("airspeed", "voltage", "current", "wind_n", "wind_e")
 
 #: Unit kind -> {unit name: factor to SI}; 'datetime' time stamps are parsed, not scaled.
 UNITS: dict[str, dict[str, float | None]] = {
@@ -123,6 +125,11 @@ _ALIAS_LIST: list[tuple[str, str, str]] = [
     ("vbat", "voltage", "V"), ("battery_voltage", "voltage", "V"), ("volt", "voltage", "V"),
     ("current_A", "current", "A"), ("current", "current", "A"), ("BAT.Curr", "current", "A"),
     ("ibat", "current", "A"), ("battery_current", "current", "A"), ("curr", "current", "A"),
+    # the autopilot EKF's wind estimate: velocity of the air over the ground, north and east
+    ("wind_n_m_s", "wind_n", "m/s"), ("wind_n", "wind_n", "m/s"), ("wind_north", "wind_n", "m/s"),
+    ("XKF2.VWN", "wind_n", "m/s"), ("NKF2.VWN", "wind_n", "m/s"), ("windspeed_north", "wind_n", "m/s"),
+    ("wind_e_m_s", "wind_e", "m/s"), ("wind_e", "wind_e", "m/s"), ("wind_east", "wind_e", "m/s"),
+    ("XKF2.VWE", "wind_e", "m/s"), ("NKF2.VWE", "wind_e", "m/s"), ("windspeed_east", "wind_e", "m/s"),
     # ground-speed sources
     ("north_velocity_m_s", "vn", "m/s"), ("vn", "vn", "m/s"), ("vel_n", "vn", "m/s"), ("v_north", "vn", "m/s"),
     ("velocity_north", "vn", "m/s"), ("GPS.VelN", "vn", "m/s"), ("NKF1.VN", "vn", "m/s"),
@@ -162,6 +169,7 @@ comments). The canonical header, in SI units:
 | `throttle` | 0..1 | yes | throttle; 0 while gliding |
 | `airspeed_m_s` | m/s | no | airspeed |
 | `voltage_V`, `current_A` | V, A | no | battery voltage and current (power = V I) |
+| `wind_n_m_s`, `wind_e_m_s` | m/s | no | the autopilot EKF's wind, north and east (the air's velocity over the ground, "moving to"; ArduPilot `XKF2.VWN`, `XKF2.VWE`, PX4 `wind.windspeed_north`, `windspeed_east`), shown beside the fitted wind |
 
 Instead of the ground speed a log may give north/east velocities (`vn`, `ve`), north/east positions
 (`north`, `east`) or latitude/longitude (`lat`, `lon`); the ground speed is then derived.
@@ -171,8 +179,8 @@ Other names and units are accepted through an alias table (ArduPilot's `TimeUS`,
 `alt_ft`, `speed_kmh`, `throttle_pct`), through a unit in brackets in the header (`Altitude [ft]`,
 `speed (km/h)`), or explicitly: `--columns time=TimeUS,speed=GPS.Spd,altitude=BARO.Alt,pitch=ATT.Pitch,throttle=CTUN.ThO`
 and `--units time=us,speed=km/h,altitude=ft,pitch=deg,throttle=percent`. Field keys: `time`, `speed`,
-`altitude`, `pitch`, `throttle`, `airspeed`, `voltage`, `current`, `vn`, `ve`, `north`, `east`, `lat`,
-`lon`. Units: time `s`, `ms`, `us`, `ns` or `datetime` (time stamps such as `2018-05-03 10:15:02.250`);
+`altitude`, `pitch`, `throttle`, `airspeed`, `voltage`, `current`, `wind_n`, `wind_e`, `vn`, `ve`, `north`,
+`east`, `lat`, `lon`. Units: time `s`, `ms`, `us`, `ns` or `datetime` (time stamps such as `2018-05-03 10:15:02.250`);
 speeds `m/s`, `km/h`, `kn`, `mph`, `ft/s`; lengths `m`, `ft`; angles `rad`, `deg`; throttle `fraction`
 or `percent`; `V`, `mV`; `A`, `mA`.
 
