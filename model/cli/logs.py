@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 
 from model.cli.options import CliError, add_params_options, params_from_args
 from model.logs import FlightLog, SegmentOptions, load_log, parse_mapping, parse_units
@@ -119,40 +120,138 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 # fit
 
 
-def format_fit(result, start) -> str:
-    """The readable report of ``robird fit`` (``start``: the coefficient set the fit started from)."""
-    lines = [f"{result.mode} fit on {len(result.mae)} log(s), {len(result.segments)} segment(s), {result.n_samples} samples; "
-             f"{'converged' if result.success else 'NOT converged'} ({result.message})"]
-    lines.append("  coefficient      estimate    std err      start")
+def _chan(name: str) -> str:
+    return {"vx_m_s": "vx", "airspeed_m_s": "airspeed", "vh_m_s": "vh"}.get(name, name)
+
+
+def _format_coefficients(result, start) -> list[str]:
+    lines = ["  coefficient      estimate    std err      start  prior width  set by (std err in prior widths)"]
     for n in result.names:
-        lines.append(f"  {n:<10} {result.coefficients[n]:+13.5g} {result.stderr[n]:10.3g} {getattr(start, n):+10.5g}")
+        if result.prior:
+            width = result.prior[n][1]
+            ratio = result.stderr[n] / width if width > 0 else float("nan")
+            who = "the logs" if ratio <= 0.3 else ("the prior" if ratio >= 0.8 else "logs and prior")
+            tail = f"{result.prior[n][1]:11.3g}  {who} ({100 * ratio:.2g} %)"
+        else:
+            tail = f"{'(none)':>11}"
+        lines.append(f"  {n:<10} {result.coefficients[n]:+13.5g} {result.stderr[n]:10.3g} {getattr(start, n):+10.5g} {tail}")
+    if result.bounds_active:
+        lines.append("  on a physical bound: " + "; ".join(result.bounds_active))
     if len(result.names) > 1:
         lines.append("  correlations: " + " ".join(f"{n:>6}" for n in result.names))
         for i, n in enumerate(result.names):
             lines.append(f"  {n:>12}  " + " ".join(f"{result.correlation[i, j]:+6.2f}" for j in range(len(result.names))))
-    if result.wind is not None:
-        for log, w in result.wind.items():
-            se = result.wind_stderr[log]
-            lines.append(f"  wind on {log}: x = {w.x_m_s:+.3f} +- {se.x_m_s:.3f} m/s, h = {w.h_m_s:+.3f}"
-                         + (f" +- {se.h_m_s:.3f}" if se.h_m_s else " (held)") + " m/s")
-    lines.append("  errors per log [m/s]:         MAE vx   MAE vh  RMSE vx  RMSE vh  bias vx  bias vh")
+    return lines
+
+
+def _format_identifiability(result) -> list[str]:
+    if not result.identifiability:
+        return []
+    lines = ["  what the logs determine (combinations of coefficients, best determined first):"]
+    for d in result.identifiability:
+        lines.append(f"    {d.words}")
+    if result.correlated:
+        pairs = "; ".join(f"{a} and {b} ({r:+.2f})" for a, b, r in result.correlated)
+        lines.append(f"  the logs tell only a combination of (correlation from the logs alone above 0.95): {pairs}")
+    return lines
+
+
+def _ekf_text(ekf: dict | None) -> str:
+    if not ekf:
+        return ""
+    along = ekf["along_track_m_s"]
+    where = (f"along the track {along:+.2f} m/s" if math.isfinite(along)
+             else f"{ekf['speed_m_s']:.2f} m/s (the log gives no track direction to project it on)")
+    return f"EKF wind {where} (north {ekf['north_m_s']:+.2f}, east {ekf['east_m_s']:+.2f} m/s)"
+
+
+def _format_wind(result) -> list[str]:
+    lines = []
+    logs = list(result.mae)
+    for log in logs:
+        ekf = _ekf_text(result.ekf_wind.get(log))
+        if result.wind is not None and log in result.wind:
+            w, se = result.wind[log], result.wind_stderr[log]
+            if result.wind_source == "airspeed":
+                line = f"  wind on {log} (ground speed minus airspeed): x = {w.x_m_s:+.3f} +- {se.x_m_s:.3f} m/s"
+            else:
+                line = (f"  wind on {log}: x = {w.x_m_s:+.3f} +- {se.x_m_s:.3f} m/s, h = {w.h_m_s:+.3f}"
+                        + (f" +- {se.h_m_s:.3f}" if se.h_m_s else " (held)") + " m/s")
+            lines.append(line + (f"; {ekf}" if ekf else ""))
+        elif ekf:
+            lines.append(f"  {log}: {ekf} (no wind fitted: --wind fits one from GPS alone)")
+    if result.segment_wind:
+        lines.append("  wind per segment (ground speed minus airspeed) [m/s]: "
+                     + "; ".join(f"{lab.split(' ', 1)[0]} {v:+.2f} +- {s:.2f}" for lab, (v, s) in result.segment_wind.items()))
+    return lines
+
+
+def _format_errors(result) -> list[str]:
+    c1, c2 = (_chan(c) for c in result.channels)
+    lines = [f"  errors per log [m/s] (initial speeds fitted):  MAE {c1:<3}  MAE {c2}  RMSE {c1}  RMSE {c2}  bias {c1}  bias {c2}"]
     for log in result.mae:
         m, r, b = result.mae[log], result.rmse[log], result.bias[log]
-        lines.append(f"    {log:<26} {m['vx_m_s']:8.4f} {m['vh_m_s']:8.4f} {r['vx_m_s']:8.4f} {r['vh_m_s']:8.4f} "
-                     f"{b['vx_m_s']:+8.4f} {b['vh_m_s']:+8.4f}")
-    ct = result.cross_table
-    if ct is not None:
-        # the seed's layout: sets C1, C2, ... (fitted on log 1, 2, ...) as columns, logs as rows
-        short = {s: (f"C{i + 1}" if s != "joint" else "joint") for i, s in enumerate(ct.sets)}
-        lines.append("  cross table (Tables 3.1/3.2): MAE [m/s] of each coefficient set (columns) on each log (rows)")
-        for s in ct.sets:
-            if s != "joint":
-                lines.append(f"    {short[s]} = {s}")
-        lines.append("    " + " " * 26 + "".join(f"{short[s]:>17}" for s in ct.sets))
-        lines.append("    " + " " * 26 + "".join(f"{'vx':>9}{'vh':>8}" for _ in ct.sets))
-        for log in ct.logs:
-            cells = "".join(f"{ct.mae[s][log]['vx_m_s']:9.4f}{ct.mae[s][log]['vh_m_s']:8.4f}" for s in ct.sets)
-            lines.append(f"    {log:<26}{cells}")
+        k1, k2 = result.channels
+        lines.append(f"    {log:<26}                 {m[k1]:8.4f} {m[k2]:8.4f} {r[k1]:8.4f} {r[k2]:8.4f} {b[k1]:+8.4f} {b[k2]:+8.4f}")
+    if result.prediction:
+        lines.append(f"  predicted from each segment's first sample (nothing refitted), RMSE [m/s]:  {c1}      {c2}")
+        for log, r in result.prediction.items():
+            k1, k2 = result.channels
+            lines.append(f"    {log:<26}                                   {r[k1]:8.4f} {r[k2]:8.4f}")
+    return lines
+
+
+def _format_envelope_and_checks(result) -> list[str]:
+    lines = []
+    e = result.envelope
+    if e is not None:
+        lines.append(f"  validity envelope (stored with the set): alpha [{e.alpha_rad[0]:+.3f}, {e.alpha_rad[1]:+.3f}] rad, "
+                     f"airspeed [{e.airspeed_m_s[0]:.2f}, {e.airspeed_m_s[1]:.2f}] m/s, pitch [{e.pitch_rad[0]:+.3f}, "
+                     f"{e.pitch_rad[1]:+.3f}] rad, throttle [{e.throttle[0]:.2f}, {e.throttle[1]:.2f}]")
+    if not result.checks_run:
+        lines.append("  physical checks: not available in this installation")
+    elif not result.findings:
+        lines.append(f"  physical checks of the fitted {result.mode} set: pass")
+    else:
+        lines.append(f"  physical checks of the fitted {result.mode} set: FAIL")
+        for f in result.findings:
+            lines.append(f"    {f.code}: {f.message}")
+    return lines
+
+
+def _format_cross(ct) -> list[str]:
+    if ct is None:
+        return []
+    # the seed's layout: sets C1, C2, ... (fitted on log 1, 2, ...) as columns, logs as rows
+    short = {s: (f"C{i + 1}" if s != "joint" else "joint") for i, s in enumerate(ct.sets)}
+    chans = list(next(iter(next(iter(ct.mae.values())).values())))
+    lines = ["  cross table (Tables 3.1/3.2): MAE [m/s] of each coefficient set (columns) on each log (rows)"]
+    for s in ct.sets:
+        if s != "joint":
+            lines.append(f"    {short[s]} = {s}")
+    lines.append("    " + " " * 26 + "".join(f"{short[s]:>17}" for s in ct.sets))
+    lines.append("    " + " " * 26 + "".join(f"{_chan(chans[0]):>9}{_chan(chans[1]):>8}" for _ in ct.sets))
+    for log in ct.logs:
+        cells = "".join(f"{ct.mae[s][log][chans[0]]:9.4f}{ct.mae[s][log][chans[1]]:8.4f}" for s in ct.sets)
+        lines.append(f"    {log:<26}{cells}")
+    return lines
+
+
+def format_fit(result, start) -> str:
+    """The readable report of ``robird fit`` (``start``: the coefficient set the fit started from)."""
+    against = "airspeed" if result.channels[0] == "airspeed_m_s" else "GPS ground speed"
+    how = "each segment flown from its mode switch (transient included)" if result.from_switch else \
+        "each segment flown from its trimmed start"
+    prior = "with a prior on the start set" if result.prior else "without a prior"
+    lines = [f"{result.mode} fit on {len(result.mae)} log(s), {len(result.segments)} segment(s), {result.n_samples} samples "
+             f"against {against} and vertical speed, {how}, {prior}; "
+             f"{'converged' if result.success else 'NOT converged'} ({result.message})"]
+    lines += _format_coefficients(result, start)
+    lines += _format_identifiability(result)
+    lines += _format_wind(result)
+    lines += _format_errors(result)
+    lines += _format_envelope_and_checks(result)
+    lines += _format_cross(result.cross_table)
     return "\n".join(lines)
 
 
@@ -171,17 +270,24 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     logs = _load_all(args)
     if args.vertical_wind and not args.wind:
         raise CliError("--vertical-wind: only together with --wind")
+    if args.prior_scale < 0 or not math.isfinite(args.prior_scale):
+        raise CliError(f"--prior-scale: must be a number >= 0, got {args.prior_scale:g}")
     wind = ("xh" if args.vertical_wind else "x") if args.wind else False
     result = fit(logs, args.mode, params, wind=wind, names=names, fit_initial=not args.seed_initial,
-                 options=options, cross=not args.no_cross)
+                 options=options, cross=not args.no_cross, prior_scale=args.prior_scale,
+                 from_switch=not args.trimmed_start, use_airspeed=False if args.no_airspeed else None,
+                 drag_bound=args.drag_bound)
     power = fit_power(logs, args.power, options) if args.power else None
-    if args.out:
+    refused = bool(args.out) and bool(result.findings) and not args.force
+    if args.out and not refused:
         dump_params(result.params, args.out)
     if args.json:
         d = result.to_dict()
         d["logs"] = {lg.name: {"mapping": lg.mapping, "units": lg.units, "rows_dropped": lg.rows_dropped} for lg in logs}
         if power is not None:
             d["power"] = {"kind": power.kind, "coefficients_W": list(power.coefficients_W), "describe": power.describe()}
+        if args.out:
+            d["written"] = None if refused else args.out
         print(json.dumps(d, indent=2))
     else:
         for lg in logs:
@@ -192,8 +298,14 @@ def _cmd_fit(args: argparse.Namespace) -> int:
         print(format_fit(result, params.aero(args.mode)))
         if power is not None:
             print(f"  power model from the logs' voltage and current: {power.describe()}")
-        if args.out:
-            print(f"  wrote {args.out} (the `robird params` format, fitted {args.mode} set in place)")
+        if args.out and not refused:
+            print(f"  wrote {args.out} (the `robird params` format, fitted {args.mode} set and its envelope in place)"
+                  + (" although it fails the physical checks (--force)" if result.findings else ""))
+    if refused:
+        codes = ", ".join(sorted({f.code for f in result.findings}))
+        print(f"robird fit: error: not writing {args.out}: the fitted {args.mode} set fails the physical check(s) {codes}; "
+              "--force writes it anyway", file=sys.stderr)
+        return 4
     return 0 if result.success else 3
 
 
@@ -208,7 +320,9 @@ def register(sub) -> None:
     p = sub.add_parser("fit", help="fit the glide or climb coefficient set to flight logs")
     p.add_argument("logs", nargs="+", metavar="LOG.csv")
     p.add_argument("--mode", choices=("glide", "climb"), required=True)
-    p.add_argument("--wind", action="store_true", help="also fit a constant horizontal wind per log")
+    p.add_argument("--wind", action="store_true",
+                   help="also fit a constant horizontal wind per log (GPS only: with an airspeed column the wind "
+                        "follows from ground speed minus airspeed)")
     p.add_argument("--vertical-wind", action="store_true",
                    help="with --wind, also fit a vertical wind per log (weakly identified: it trades off against the sink rate)")
     p.add_argument("--names", metavar="LIST", default=None, help="fit only these coefficients, e.g. Cd1,Cd2 (default all)")
@@ -218,7 +332,18 @@ def register(sub) -> None:
     p.add_argument("--power", choices=("linear", "quadratic", "cubic"), default=None,
                    help="also fit this power model to the logs' voltage and current")
     p.add_argument("--json", action="store_true", help="print JSON (coefficients, stderr, mae per log, cross table)")
-    p.add_argument("--out", metavar="FILE", default=None, help="write the parameters with the fitted set (robird params format)")
+    p.add_argument("--out", metavar="FILE", default=None,
+                   help="write the parameters with the fitted set and its validity envelope (robird params format); "
+                        "refused (exit 4) when the fitted set fails a physical check, unless --force")
+    p.add_argument("--force", action="store_true", help="write --out even when the fitted set fails a physical check")
+    p.add_argument("--prior-scale", type=float, default=1.0, metavar="K",
+                   help="multiply the prior's widths (around the start set) by K; 0: no prior (default 1)")
+    p.add_argument("--no-airspeed", action="store_true",
+                   help="ignore an airspeed column: fit against the GPS ground speed (with --wind: the GPS-only wind fit)")
+    p.add_argument("--trimmed-start", action="store_true",
+                   help="fly each segment from after the --trim instead of from its mode switch (the previous method)")
+    p.add_argument("--drag-bound", action="store_true",
+                   help="keep the drag Cd1 + Cd2 alpha >= 0 over all the angles of attack the logs fly (default: Cd1 >= 0)")
     _add_log_options(p)
     add_params_options(p)  # the fit starts from these (default here: the calibrated preset)
     p.set_defaults(func=_cmd_fit)

@@ -1,42 +1,58 @@
 """System identification: fitting the glide or climb coefficient set to flight logs (seed section 3.1).
 
-As the seed did with ``lsqcurvefit``, the model is simulated on every segment of the mode from the
-segment's initial condition at its mean pitch and throttle, and the coefficients are changed to match
-the measured inertial velocities (GPS ground speed and the differentiated altitude) by
-:func:`scipy.optimize.least_squares`. Beyond the seed:
+As the seed did with ``lsqcurvefit``, the model is simulated on every segment of the mode and the
+coefficients are changed to match the measured velocities by :func:`scipy.optimize.least_squares`
+(the problem itself, what is compared and what is unknown, is in :mod:`model.logs.fit_problem`).
+Beyond the seed:
 
-* the initial airspeed of every segment is fitted too by default (``fit_initial``; the seed held the
-  initial velocity at the mean of the first 100 samples, which lags behind a segment that starts in
-  a transient);
-* ``wind=True`` adds a constant horizontal wind per log as an unknown (``wind='xh'`` a vertical one
-  too): the seed blamed its mismatches on unmeasured wind (section 3.2.1);
-* every estimate has a standard error from the Jacobian. The samples of an interpolated, smoothed log
-  are not independent (GPS fixes repeated, the Savitzky-Golay window, flapping), so the covariance is
-  the sandwich ``A^-1 B A^-1`` with ``A = J^T J`` and ``B`` the Newey-West (Bartlett) sum of the
+* **from the switch**: every segment is flown from its mode switch, the pitch-step transient
+  included, exactly as the planner flies it after every switch; the model's altitude goes through
+  the log's own Savitzky-Golay derivative, so the trim the seed's way needed is not (``from_switch``);
+* **bounds and a prior**: the coefficients keep their physical signs (box bounds: drag at zero alpha,
+  lift slope, induced drag and thrust >= 0; with ``drag_bound`` the drag >= 0 over all the angles of
+  attack flown), and a Gaussian prior centred on
+  the start set with stated widths (:data:`model.logs.fit_problem.PRIOR_FLOOR`,
+  :data:`~model.logs.fit_problem.PRIOR_FRACTION`) holds what the logs do not determine. The fit is
+  MAP in two stages: a bounded least-squares fit gives each residual block's noise level (its
+  long-run standard deviation, the residuals being correlated), then the noise-weighted residuals
+  and the prior are fitted together;
+* **identifiability** in plain words (:mod:`model.logs.identifiability`): which combinations of
+  coefficients the logs determine, which the prior holds, and which pairs they cannot tell apart;
+* **airspeed**: a log with ``airspeed_m_s`` is fitted against the airspeed (the air-relative motion
+  itself); the wind of each segment then follows from ground speed minus airspeed;
+* **wind** (GPS only): ``wind=True`` adds a constant horizontal wind per log as an unknown
+  (``wind='xh'`` a vertical one too): the seed blamed its mismatches on unmeasured wind (3.2.1). An
+  EKF's wind estimate in the log (``wind_n_m_s``, ``wind_e_m_s``) is reported beside it;
+* every estimate has a standard error from the Jacobian: the sandwich ``H^-1 (B + P) H^-1`` with
+  ``H = J^T J + P`` (``P`` the prior's precision) and ``B`` the Newey-West (Bartlett) sum of the
   residual-weighted Jacobian rows over lags up to the residuals' correlation length, per segment and
-  velocity; with white residuals it reduces to ``s^2 (J^T J)^-1``;
+  channel; with white residuals and no prior it is ``s^2 (J^T J)^-1``;
+* the fitted set carries its **validity envelope** (the alpha, airspeed, pitch and throttle the logs
+  cover, transients included) and the **physical checks** of :mod:`model.flight.checks`;
+* its **prediction from each segment's first sample** (nothing refitted) is reported, the honest
+  test of a set that a planner will fly;
 * the cross table of Tables 3.1/3.2: coefficients fitted on each log alone, and jointly on all,
   evaluated on every log (with that log's own initial state, and wind in a wind fit, re-estimated).
-
-All segments and all finite-difference columns of the Jacobian are integrated in one batch of the
-fast integrator per evaluation.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
-from typing import Iterable, NamedTuple, Sequence
+from dataclasses import dataclass, field
+from typing import Iterable, Sequence
 
 import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
-from model.flight.dynamics import W_B, ModeConstants, body_from_air_velocity, ground_velocity, mode_constants, rhs
-from model.flight.integrate import FastIntegrator, RunStatus
-from model.logs.flight_log import FlightLog, Segment, SegmentOptions
-from model.flight.params import AeroCoefficients, Params, Wind, validate_params
+from model.flight.checks import Finding
+from model.flight.integrate import RunStatus
+from model.flight.params import Envelope, ModeEnvelope, Params, Wind, validate_params
 from model.flight.power import PowerModel, make_power_model
+from model.logs.fit_problem import (CLIMB_NAMES, GLIDE_NAMES, Prior, Problem, Track, build_tracks, prior_widths,
+                                    settled_w)
+from model.logs.flight_log import FlightLog, Segment, SegmentOptions
+from model.logs.identifiability import Direction, correlated_pairs, directions, marginal_information
 
 __all__ = [
     "GLIDE_NAMES",
@@ -44,22 +60,19 @@ __all__ = [
     "CrossTable",
     "Evaluation",
     "FitResult",
+    "SegmentPrediction",
     "fit",
     "evaluate",
+    "predict",
     "simulate_segment",
     "power_table",
     "fit_power",
 ]
 
-GLIDE_NAMES: tuple[str, ...] = ("Cd1", "Cd2", "CL1", "CL2", "CdL")
-CLIMB_NAMES: tuple[str, ...] = GLIDE_NAMES + ("F_N",)
-
-# typical magnitudes: floors of the finite-difference steps
-_SCALE = {"Cd1": 0.01, "Cd2": 0.1, "CL1": 0.1, "CL2": 0.1, "CdL": 1.0, "F_N": 1.0}
-_LOWER = {"CdL": 0.0, "F_N": 0.0}
-_FD_REL = 1e-4  # relative finite-difference step; the integrator's 1e-8 tolerance keeps its noise below 1e-4
-_INTEGRATOR = FastIntegrator(rtol=1e-8, atol=1e-8)
 _VEL = ("vx_m_s", "vh_m_s")
+_AIR = ("airspeed_m_s", "vh_m_s")
+_ALPHA_MARGIN = 0.02  # the drag bound covers the alpha flown plus this on each side [rad]
+_settled_w = settled_w  # the name the tests knew
 
 
 def _mode_names(mode: str) -> tuple[str, ...]:
@@ -70,258 +83,12 @@ def _mode_names(mode: str) -> tuple[str, ...]:
     raise ValueError(f"mode: expected 'glide' or 'climb', got {mode!r}")
 
 
+def _channels(use_airspeed: bool) -> tuple[str, str]:
+    return _AIR if use_airspeed else _VEL
+
+
 # --------------------------------------------------------------------------------------------------
-# the least-squares problem
-
-
-class _Unknowns:
-    """What the fit changes: the layout of the vector x, its start, bounds and steps, and what it means.
-
-    Layout of x: free coefficients (``names``), then the wind per log when ``wind`` (x, or x and h),
-    then the initial body-x airspeed u_b per segment when ``fit_initial``; the initial body-z velocity
-    is then the one at which the fast body-z mode has settled (its time constant is a few hundredths
-    of a second, so it has after the trimmed start of a segment), which keeps a free initial w_b from
-    fitting the noise of the first samples through that fast mode.
-    """
-
-    def __init__(self, segs: Sequence[Segment], seg_log: np.ndarray, names: Sequence[str], base_aero: AeroCoefficients,
-                 wind: str | None, fit_initial: bool, fixed_wind: Sequence[Wind]):
-        self.segs = segs
-        self.seg_log = seg_log  # shape (n_segments,), the log of each segment
-        self.names = tuple(names)
-        self.base_aero = base_aero
-        self.wind = wind  # None, 'x' (horizontal wind per log) or 'xh' (both components)
-        self.nwl = {None: 0, "x": 1, "xh": 2}[wind]  # wind unknowns per log
-        self.fit_initial = fit_initial
-        self.fixed_wind = list(fixed_wind)  # per log: start of the fitted wind components, value of the others
-        self.k = len(self.names)
-        self.nw = self.nwl * len(self.fixed_wind)
-        self.ni = len(self.segs) if fit_initial else 0
-        self.n_params = self.k + self.nw + self.ni
-
-    def x0(self) -> np.ndarray:
-        """The start, shape (n_params,): ``base_aero``, ``fixed_wind``, each segment's mean initial airspeed."""
-        parts = [np.array([getattr(self.base_aero, n) for n in self.names], dtype=float)]
-        if self.wind:
-            parts.append(np.array([[w.x_m_s, w.h_m_s][: self.nwl] for w in self.fixed_wind], dtype=float).ravel())
-        if self.fit_initial:
-            # the body-x airspeed of the segment's mean initial velocity
-            u0 = [body_from_air_velocity(s.vx0_m_s - self.fixed_wind[lg].x_m_s, s.vh0_m_s - self.fixed_wind[lg].h_m_s,
-                                         s.pitch_rad)[0] for s, lg in zip(self.segs, self.seg_log)]
-            parts.append(np.asarray(u0, dtype=float))
-        return np.concatenate(parts)
-
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper bounds of x, each shape (n_params,)."""
-        lo = np.full(self.n_params, -np.inf)
-        for j, n in enumerate(self.names):
-            lo[j] = _LOWER.get(n, -np.inf)
-        lo[self.k + self.nw :] = 0.1  # a body-x airspeed: the Robird flies forwards
-        return lo, np.full(self.n_params, np.inf)
-
-    def steps(self, x: np.ndarray) -> np.ndarray:
-        """Finite-difference step of each unknown at ``x``, shape (n_params,): relative, with a floor per coefficient."""
-        floor = np.ones(self.n_params)
-        floor[: self.k] = [_SCALE[n] for n in self.names]
-        return _FD_REL * np.maximum(np.abs(x), floor)
-
-    def affected(self, j: int) -> np.ndarray:
-        """Segments whose prediction depends on parameter j."""
-        if j < self.k:
-            return np.arange(len(self.segs))
-        if j < self.k + self.nw:
-            return np.flatnonzero(self.seg_log == (j - self.k) // self.nwl)
-        return np.array([j - self.k - self.nw])
-
-    def unpack(self, x: np.ndarray) -> tuple[AeroCoefficients, list[Wind], np.ndarray | None]:
-        """Coefficients, wind per log, and the fitted initial u_b per segment (None if not fitted)."""
-        aero = dataclasses.replace(self.base_aero, **{n: float(v) for n, v in zip(self.names, x[: self.k])})
-        if self.wind:
-            w = x[self.k : self.k + self.nw].reshape(-1, self.nwl)
-            winds = [Wind(float(row[0]), float(row[1]) if self.nwl == 2 else fw.h_m_s) for row, fw in zip(w, self.fixed_wind)]
-        else:
-            winds = self.fixed_wind
-        return aero, winds, (x[self.k + self.nw :] if self.fit_initial else None)
-
-
-class _Batch(NamedTuple):
-    """Integrator runs, one per (parameter vector b, segment s)."""
-
-    constants: ModeConstants  # of all runs
-    y0: np.ndarray  # shape (4, n_runs), initial state
-    t_max_s: np.ndarray  # shape (n_runs,), the segment's duration [s]
-    owner: list[tuple[int, int]]  # (b, s) of each run
-
-
-class _AtX(NamedTuple):
-    """Everything one evaluation at x gives, kept for the calls that follow at the same x."""
-
-    key: bytes
-    residuals: np.ndarray  # shape (n_res,)
-    status: np.ndarray  # shape (n_segments,), RunStatus
-    start_v: list[tuple[float, float]]  # per segment, initial ground velocity (vx0, vh0) [m/s]
-
-
-class _Problem:
-    """Segments of one mode from several logs: predicted minus measured velocities, and their Jacobian.
-
-    The vector x is laid out and interpreted by :attr:`unknowns` (:class:`_Unknowns`). Residuals: per
-    segment, its vx then its vh samples. Every prediction, and every perturbed column of the
-    Jacobian, is one batch of the fast integrator.
-    """
-
-    def __init__(self, seg_lists: Sequence[Sequence[Segment]], mode: str, params: Params, names: Sequence[str],
-                 base_aero: AeroCoefficients, wind: str | None, fit_initial: bool,
-                 initial: Sequence[tuple[float, float]] | None = None):
-        self.mode = mode
-        self.params = params
-        self.segs = [s for segs in seg_lists for s in segs]
-        self.seg_log = np.array([i for i, segs in enumerate(seg_lists) for _ in segs], dtype=int)
-        self.unknowns = _Unknowns(self.segs, self.seg_log, names, base_aero, wind, fit_initial,
-                                  [params.wind] * len(seg_lists))
-        self.initial = None if initial is None else [tuple(map(float, v)) for v in initial]
-        # residual layout
-        sizes = np.array([s.n_samples for s in self.segs])
-        self.row0 = np.concatenate([[0], np.cumsum(2 * sizes)])
-        self.data = np.concatenate([np.concatenate([s.vx_m_s, s.vh_m_s]) for s in self.segs])
-        self.n_res = int(self.row0[-1])
-        self._at: _AtX | None = None
-
-    # ---- simulation
-    def _batch(self, xs: Sequence[np.ndarray], seg_sets: Sequence[np.ndarray]) -> _Batch | None:
-        """The runs that predict segments ``seg_sets[b]`` for each vector ``xs[b]`` (None: no run)."""
-        consts: list[ModeConstants] = []
-        u0 = []
-        w0 = []
-        t_max = []
-        owner: list[tuple[int, int]] = []
-        for b, (x, segs) in enumerate(zip(xs, seg_sets)):
-            aero, winds, u_fit = self.unknowns.unpack(x)
-            for s in segs:
-                seg = self.segs[s]
-                w = winds[self.seg_log[s]]
-                p = dataclasses.replace(self.params, wind=w)
-                consts.append(mode_constants(p, self.mode, np.array([seg.pitch_rad]), np.array([seg.throttle]), aero=aero))
-                if u_fit is not None:
-                    u0.append(u_fit[s])
-                    w0.append(np.nan)  # settled below
-                else:
-                    vx0, vh0 = self.initial[s] if self.initial is not None else (seg.vx0_m_s, seg.vh0_m_s)
-                    u, ww = body_from_air_velocity(vx0 - w.x_m_s, vh0 - w.h_m_s, seg.pitch_rad)
-                    u0.append(u)
-                    w0.append(ww)
-                t_max.append(seg.duration_s)
-                owner.append((b, int(s)))
-        if not owner:
-            return None
-        c = ModeConstants.concat(consts)
-        u0 = np.array(u0, dtype=float)
-        w0 = np.array(w0, dtype=float)
-        todo = np.isnan(w0)
-        if todo.any():
-            w0[todo] = _settled_w(u0[todo], c.take(np.flatnonzero(todo)))
-        y0 = np.stack([u0, w0, np.zeros_like(u0), np.zeros_like(u0)])
-        return _Batch(c, y0, np.array(t_max), owner)
-
-    def predict(self, xs: Sequence[np.ndarray], seg_sets: Sequence[np.ndarray]):
-        """Predicted (vx, vh) of the given segments for each parameter vector, in one integrator batch.
-
-        Returns per parameter vector: {segment: prediction (2n,)}, {segment: run status},
-        {segment: initial ground velocity (vx0, vh0)}.
-        """
-        preds: list[dict[int, np.ndarray]] = [dict() for _ in xs]
-        status: list[dict[int, int]] = [dict() for _ in xs]
-        start_v: list[dict[int, tuple[float, float]]] = [dict() for _ in xs]
-        batch = self._batch(xs, seg_sets)
-        if batch is None:
-            return preds, status, start_v
-        c, y0, owner = batch.constants, batch.y0, batch.owner
-        gx, gh = ground_velocity(y0, c)
-        sol = _INTEGRATOR.solve(y0, c, batch.t_max_s)
-        times = np.concatenate([self.segs[s].t_s - self.segs[s].t0_s for _, s in owner])
-        runs = np.concatenate([np.full(self.segs[s].n_samples, r) for r, (_, s) in enumerate(owner)])
-        ys = sol.state_at(times, runs)
-        vx, vh = ground_velocity(ys, c.take(runs))
-        start = 0
-        for r, (b, s) in enumerate(owner):
-            n = self.segs[s].n_samples
-            preds[b][s] = np.concatenate([vx[start : start + n], vh[start : start + n]])
-            status[b][s] = int(sol.status[r])
-            start_v[b][s] = (float(gx[r]), float(gh[r]))
-            start += n
-        return preds, status, start_v
-
-    # ---- residuals and their Jacobian
-    def _evaluate(self, x: np.ndarray) -> _AtX:
-        key = x.tobytes()
-        if self._at is not None and self._at.key == key:
-            return self._at
-        preds, status, start_v = self.predict([x], [np.arange(len(self.segs))])
-        n_seg = len(self.segs)
-        r = np.concatenate([preds[0][s] for s in range(n_seg)]) - self.data
-        self._at = _AtX(key, r, np.array([status[0][s] for s in range(n_seg)]), [start_v[0][s] for s in range(n_seg)])
-        return self._at
-
-    def residuals(self, x: np.ndarray) -> np.ndarray:
-        return self._evaluate(x).residuals
-
-    def status(self, x: np.ndarray) -> np.ndarray:
-        return self._evaluate(x).status
-
-    def initial_velocity(self, x: np.ndarray) -> list[tuple[float, float]]:
-        """Initial ground velocity (vx0, vh0) of each segment [m/s]."""
-        return self._evaluate(x).start_v
-
-    def jacobian(self, x: np.ndarray) -> np.ndarray:
-        """Forward differences, shape (n_res, n_params); a column only integrates the segments it affects."""
-        r0 = self.residuals(x)
-        unknowns = self.unknowns
-        h = unknowns.steps(x)
-        xs, sets = [], []
-        for j in range(unknowns.n_params):
-            xj = x.copy()
-            xj[j] += h[j]
-            xs.append(xj)
-            sets.append(unknowns.affected(j))
-        preds, _, _ = self.predict(xs, sets)
-        J = np.zeros((self.n_res, unknowns.n_params))
-        for j in range(unknowns.n_params):
-            for s, pred in preds[j].items():
-                a, b = self.row0[s], self.row0[s + 1]
-                J[a:b, j] = (pred - self.data[a:b] - r0[a:b]) / h[j]
-        return J
-
-    def blocks(self) -> list[tuple[int, int]]:
-        """Row ranges of the residuals, one per segment and velocity (the runs the covariance correlates within)."""
-        out = []
-        for s, seg in enumerate(self.segs):
-            a, n = int(self.row0[s]), seg.n_samples
-            out += [(a, a + n), (a + n, a + 2 * n)]
-        return out
-
-
-def _settled_w(u: np.ndarray, c: ModeConstants, n_iter: int = 60) -> np.ndarray:
-    """Body-z velocities w at which dw_b/dt = 0 for body-x airspeeds ``u`` (shape (N,)), by bisection.
-
-    ``dw_b/dt`` falls monotonically in w for CL2 >= 0 and CdL >= 0; where no root lies within
-    |alpha| < 45 deg, the end with the smaller derivative is kept.
-    """
-    zero = np.zeros_like(u)
-
-    def f(w):
-        return rhs(np.stack([u, w, zero, zero]), c)[W_B]  # dw_b/dt, eq 3.4
-
-    lo, hi = -np.abs(u), np.abs(u)
-    flo, fhi = f(lo), f(hi)
-    bracket = np.sign(flo) != np.sign(fhi)
-    ends = np.where(np.abs(flo) < np.abs(fhi), lo, hi)
-    for _ in range(n_iter):
-        mid = 0.5 * (lo + hi)
-        fm = f(mid)
-        left = np.sign(fm) == np.sign(flo)
-        lo, flo = np.where(left, mid, lo), np.where(left, fm, flo)
-        hi = np.where(left, hi, mid)
-    return np.where(bracket, 0.5 * (lo + hi), ends)
+# covariance and noise
 
 
 def _correlation_length(r: np.ndarray) -> int:
@@ -337,11 +104,9 @@ def _correlation_length(r: np.ndarray) -> int:
     return int(below[0]) if below.size else n
 
 
-def _sandwich_covariance(J: np.ndarray, r: np.ndarray, blocks: Sequence[tuple[int, int]]) -> np.ndarray:
-    """Newey-West covariance of least-squares estimates with autocorrelated residuals (see module doc)."""
-    n, p = J.shape
-    A = J.T @ J
-    Ainv = np.linalg.pinv(A)
+def _meat(J: np.ndarray, r: np.ndarray, blocks: Sequence[tuple[int, int]]) -> np.ndarray:
+    """Newey-West sum of the residual-weighted Jacobian rows, per block, shape (p, p)."""
+    p = J.shape[1]
     B = np.zeros((p, p))
     for a, b in blocks:
         G = J[a:b] * r[a:b, None]
@@ -352,8 +117,43 @@ def _sandwich_covariance(J: np.ndarray, r: np.ndarray, blocks: Sequence[tuple[in
         for lag in range(1, L + 1):
             C = G[lag:].T @ G[:-lag]
             B += (1.0 - lag / (L + 1.0)) * (C + C.T)
+    return B
+
+
+def _sandwich_covariance(J: np.ndarray, r: np.ndarray, blocks: Sequence[tuple[int, int]],
+                         prior_precision: np.ndarray | None = None) -> np.ndarray:
+    """Newey-West covariance of (MAP) least-squares estimates with autocorrelated residuals (see module doc).
+
+    ``J``, ``r``: the data rows of the Jacobian and residuals (weighted as fitted); ``prior_precision``
+    (p, p): ``Jp^T Jp`` of the prior rows, or None.
+    """
+    n, p = J.shape
+    P = np.zeros((p, p)) if prior_precision is None else prior_precision
+    Hinv = np.linalg.pinv(J.T @ J + P)
     dof = n / max(n - p, 1)
-    return Ainv @ B @ Ainv * dof
+    return Hinv @ (_meat(J, r, blocks) * dof + P) @ Hinv
+
+
+def _long_run_sd(r: np.ndarray) -> float:
+    """Long-run standard deviation of a residual block: its RMS times the Newey-West variance inflation."""
+    n = r.size
+    rms = float(np.sqrt(np.mean(r * r))) if n else 0.0
+    if n < 4 or rms == 0.0:
+        return max(rms, 1e-3)
+    d = r - r.mean()
+    f = np.fft.rfft(d, 2 * n)
+    acf = np.fft.irfft(f * np.conj(f))[:n]
+    acf = acf / acf[0] if acf[0] > 0 else acf
+    L = min(3 * _correlation_length(r), n // 2)
+    lags = np.arange(1, L + 1)
+    tau = 1.0 + 2.0 * float(np.sum((1.0 - lags / (L + 1.0)) * acf[1 : L + 1]))
+    return max(rms * np.sqrt(max(tau, 1.0)), 1e-3)
+
+
+def _noise_weights(problem: Problem, x: np.ndarray) -> np.ndarray:
+    """1 / (long-run noise level) of each residual block at ``x`` (the plain fit's residuals) [s/m]."""
+    r = problem.data_residuals(x)
+    return np.array([1.0 / _long_run_sd(r[a:b]) for a, b in problem.blocks()])
 
 
 # --------------------------------------------------------------------------------------------------
@@ -367,10 +167,11 @@ class Evaluation:
     Attributes
     ----------
     mae, rmse, bias : dict
-        Per log name, ``{"vx_m_s": ..., "vh_m_s": ...}``: mean absolute error (eq 3.7), root mean
-        square error and mean signed error (model minus log) [m/s].
+        Per log name, ``{"vx_m_s": ..., "vh_m_s": ...}`` (``"airspeed_m_s"`` instead of ``"vx_m_s"``
+        on the airspeed channel): mean absolute error (eq 3.7), root mean square error and mean signed
+        error (model minus log) [m/s].
     initial : dict
-        Segment label -> the initial (vx, vh) used [m/s].
+        Segment label -> the initial ground velocity (vx, vh) of the model's flight [m/s].
     wind : dict or None
         Log name -> Wind used, when it was estimated.
     status : dict
@@ -398,7 +199,7 @@ class CrossTable:
     coefficients : dict
         Set -> {coefficient name: value}.
     mae : dict
-        Set -> log -> {"vx_m_s": ..., "vh_m_s": ...} [m/s].
+        Set -> log -> {"vx_m_s": ..., "vh_m_s": ...} [m/s] (the fit's channels).
     """
 
     sets: tuple[str, ...]
@@ -407,9 +208,10 @@ class CrossTable:
     mae: dict[str, dict[str, dict[str, float]]]
 
     def to_frame(self) -> pd.DataFrame:
-        """Rows: logs; columns: (set, 'vx_m_s' | 'vh_m_s'), as Table 3.1's (C_j, Ui | Wi)."""
-        cols = pd.MultiIndex.from_tuples([(s, v) for s in self.sets for v in _VEL], names=["coefficients", "velocity"])
-        rows = [[self.mae[s][log][v] for s in self.sets for v in _VEL] for log in self.logs]
+        """Rows: logs; columns: (set, channel), as Table 3.1's (C_j, Ui | Wi)."""
+        chans = tuple(next(iter(next(iter(self.mae.values())).values())))
+        cols = pd.MultiIndex.from_tuples([(s, v) for s in self.sets for v in chans], names=["coefficients", "velocity"])
+        rows = [[self.mae[s][log][v] for s in self.sets for v in chans] for log in self.logs]
         return pd.DataFrame(rows, index=pd.Index(self.logs, name="log"), columns=cols)
 
     def to_dict(self) -> dict:
@@ -418,7 +220,7 @@ class CrossTable:
 
 @dataclass
 class FitResult:
-    """A fitted coefficient set with its uncertainty and how well it matches the logs.
+    """A fitted coefficient set with its uncertainty, what the logs determine, and how well it predicts.
 
     Attributes
     ----------
@@ -427,29 +229,56 @@ class FitResult:
     names : tuple of str
         The fitted coefficients, in the order of ``covariance``.
     coefficients, stderr : dict
-        Name -> estimate and standard error.
+        Name -> estimate and standard error (after the prior).
     covariance, correlation : ndarray, shape (k, k)
         Of the fitted coefficients.
     wind, wind_stderr : dict or None
-        Log name -> fitted Wind and its standard errors (as a Wind; 0 for a component held), for a
-        wind fit.
+        Log name -> Wind and its standard errors (as a Wind; 0 for a component held): fitted in a GPS
+        wind fit, from ground speed minus airspeed on the airspeed channel.
     params : Params
-        The input parameters with the fitted set in place (the wind is left as given: the fitted
-        wind belongs to the logs, not to the planner's scenario).
+        The input parameters with the fitted set in place and its validity envelope (the wind is left
+        as given: the fitted wind belongs to the logs, not to the planner's scenario).
     mae, rmse, bias : dict
-        Per log, ``{"vx_m_s", "vh_m_s"}`` [m/s] (bias: mean of model minus log).
+        Per log, per channel (``vx_m_s`` or ``airspeed_m_s``, and ``vh_m_s``) [m/s] (bias: mean of
+        model minus log), with the initial speeds fitted.
     initial : dict
-        Segment label -> initial ground velocity (vx, vh) [m/s] used (fitted when ``fit_initial``).
+        Segment label -> initial ground velocity (vx, vh) of the model's flight [m/s].
     cross_table : CrossTable
     segments : list of str
         Labels of the segments fitted.
     n_samples : int
-        Residuals (two per sample).
+        Samples compared (each gives one residual per channel).
     success : bool
         The optimiser converged and every segment simulation completed.
     message : str
     nfev : int
         Residual evaluations.
+    channels : (str, str)
+        What was compared: ``("vx_m_s", "vh_m_s")`` (GPS) or ``("airspeed_m_s", "vh_m_s")``.
+    from_switch : bool
+        Segments flown from their switch, transient included (else from the trimmed start).
+    prior : dict or None
+        Name -> (centre, width) of the prior; None without one.
+    bounds_active : list of str
+        Coefficients (or drag ends) that sit on a physical bound.
+    identifiability : list of Direction
+        Eigen-combinations of the logs' information, best determined first.
+    correlated : list of (str, str, float)
+        Pairs whose correlation from the logs alone exceeds 0.95.
+    envelope : ModeEnvelope
+        The alpha, airspeed, pitch and throttle ranges of the fitted data (also in ``params``).
+    prediction : dict
+        Per log, per channel, RMS [m/s] of the fitted set flown from each segment's first sample
+        with nothing refitted (the measured velocity before the switch; the fitted wind in a wind fit).
+    findings : list of Finding
+        Physical checks of the fitted set (this mode's findings); empty when it passes.
+    checks_run : bool
+        False when :mod:`model.flight.checks` offers no ``check_params`` to run.
+    segment_wind : dict
+        Segment label -> (horizontal wind, its standard error) [m/s] from ground speed minus airspeed.
+    ekf_wind : dict
+        Log name -> the mean EKF wind over the fitted segments: ``north_m_s``, ``east_m_s``,
+        ``along_track_m_s`` (NaN when the log has no north/east velocity to give the track).
     """
 
     mode: str
@@ -471,23 +300,59 @@ class FitResult:
     success: bool
     message: str
     nfev: int = 0
+    channels: tuple[str, str] = _VEL
+    from_switch: bool = True
+    prior: dict[str, tuple[float, float]] | None = None
+    bounds_active: list[str] = field(default_factory=list)
+    identifiability: list[Direction] = field(default_factory=list)
+    correlated: list[tuple[str, str, float]] = field(default_factory=list)
+    envelope: ModeEnvelope | None = None
+    prediction: dict[str, dict[str, float]] = field(default_factory=dict)
+    findings: list[Finding] = field(default_factory=list)
+    checks_run: bool = False
+    segment_wind: dict[str, tuple[float, float]] = field(default_factory=dict)
+    ekf_wind: dict[str, dict[str, float]] = field(default_factory=dict)
+
+    @property
+    def wind_source(self) -> str | None:
+        """'airspeed' (ground speed minus airspeed), 'fitted' (GPS wind fit) or None."""
+        if self.wind is None:
+            return None
+        return "airspeed" if self.channels == _AIR else "fitted"
 
     def to_dict(self) -> dict:
-        """JSON-ready: coefficients, stderr, correlation, wind, mae/rmse/bias per log, cross table."""
+        """JSON-ready: coefficients, stderr, correlation, wind, errors, identifiability, envelope, findings."""
         def wind_d(w):
             return None if w is None else {k: {"x_m_s": v.x_m_s, "h_m_s": v.h_m_s} for k, v in w.items()}
 
+        def num(v):
+            return None if v is None or not np.isfinite(v) else float(v)
+
+        env = self.envelope
         return {
             "mode": self.mode,
             "names": list(self.names),
             "coefficients": self.coefficients,
             "stderr": self.stderr,
             "correlation": np.asarray(self.correlation).tolist(),
+            "channels": list(self.channels),
+            "from_switch": self.from_switch,
+            "prior": None if self.prior is None else {k: {"centre": c, "width": w} for k, (c, w) in self.prior.items()},
+            "bounds_active": list(self.bounds_active),
+            "identifiability": [d.to_dict() for d in self.identifiability],
+            "correlated": [{"a": a, "b": b, "correlation": r} for a, b, r in self.correlated],
             "wind": wind_d(self.wind),
             "wind_stderr": wind_d(self.wind_stderr),
+            "wind_source": self.wind_source,
+            "segment_wind": {k: {"x_m_s": v, "stderr_m_s": s} for k, (v, s) in self.segment_wind.items()},
+            "ekf_wind": {k: {kk: num(vv) for kk, vv in v.items()} for k, v in self.ekf_wind.items()},
             "mae": self.mae,
             "rmse": self.rmse,
             "bias": self.bias,
+            "prediction_rmse": self.prediction,
+            "envelope": None if env is None else {k: list(getattr(env, k)) for k in ("alpha_rad", "airspeed_m_s", "pitch_rad", "throttle")},
+            "findings": [f.to_dict() for f in self.findings],
+            "checks_run": self.checks_run,
             "cross_table": self.cross_table.to_dict() if self.cross_table is not None else None,
             "segments": self.segments,
             "initial": {k: list(v) for k, v in self.initial.items()},
@@ -496,29 +361,68 @@ class FitResult:
         }
 
 
+@dataclass
+class SegmentPrediction:
+    """One segment flown by the model from its first sample (nothing fitted), beside what the log measured.
+
+    Attributes
+    ----------
+    label : str
+        The segment's label.
+    start : str
+        'switch' (from the velocity measured just before the mode switch, re-projected onto the new
+        pitch) or 'settled' (the log's first segment: from its first samples, the fast mode settled).
+    t_s : ndarray, shape (n,)
+        Sample times, log time [s].
+    vx_m_s, vh_m_s, airspeed_m_s, alpha_rad : ndarray, shape (n,)
+        The model's ground velocity (vh instantaneous), airspeed and angle of attack.
+    vh_filtered_m_s : ndarray, shape (n,)
+        The model's vertical speed through the log's Savitzky-Golay derivative (what is compared).
+    measured : dict
+        Channel -> the log's values, shape (n,) [m/s].
+    rmse : dict
+        Channel -> RMS of model minus log [m/s].
+    status : str
+        How the simulation ended ('completed', 'stalled', ...).
+    """
+
+    label: str
+    start: str
+    t_s: np.ndarray
+    vx_m_s: np.ndarray
+    vh_m_s: np.ndarray
+    airspeed_m_s: np.ndarray
+    alpha_rad: np.ndarray
+    vh_filtered_m_s: np.ndarray
+    measured: dict[str, np.ndarray]
+    rmse: dict[str, float]
+    status: str
+
+
 _STATUS_NAMES = {RunStatus.TIME_LIMIT: "completed", RunStatus.REACHED_X: "completed", RunStatus.STALLED: "stalled",
                  RunStatus.REVERSED: "reversed", RunStatus.FAILED: "failed"}
 
 
-def _errors(problem: _Problem, x: np.ndarray, log_names: Sequence[str]):
-    r = problem.residuals(x)
-    acc: dict[str, dict[str, list[np.ndarray]]] = {n: {v: [] for v in _VEL} for n in log_names}
-    for s, seg in enumerate(problem.segs):
-        a, n = problem.row0[s], seg.n_samples
-        name = log_names[problem.seg_log[s]]
-        acc[name]["vx_m_s"].append(r[a : a + n])
-        acc[name]["vh_m_s"].append(r[a + n : a + 2 * n])
+def _errors(problem: Problem, x: np.ndarray, log_names: Sequence[str]):
+    r = problem.data_residuals(x)
+    chans = _channels(problem.use_airspeed)
+    acc: dict[str, dict[str, list[np.ndarray]]] = {}
+    for s, tr in enumerate(problem.tracks):
+        a, n = problem.row0[s], tr.n
+        d = acc.setdefault(log_names[tr.log], {v: [] for v in chans})
+        d[chans[0]].append(r[a : a + n])
+        d[chans[1]].append(r[a + n : a + 2 * n])
     mae, rmse, bias = {}, {}, {}
     for name, d in acc.items():
-        cat = {v: np.concatenate(d[v]) for v in _VEL}
-        mae[name] = {v: float(np.mean(np.abs(cat[v]))) for v in _VEL}
-        rmse[name] = {v: float(np.sqrt(np.mean(cat[v] ** 2))) for v in _VEL}
-        bias[name] = {v: float(np.mean(cat[v])) for v in _VEL}
+        cat = {v: np.concatenate(d[v]) for v in chans}
+        mae[name] = {v: float(np.mean(np.abs(cat[v]))) for v in chans}
+        rmse[name] = {v: float(np.sqrt(np.mean(cat[v] ** 2))) for v in chans}
+        bias[name] = {v: float(np.mean(cat[v])) for v in chans}
     return mae, rmse, bias
 
 
-def _solve(problem: _Problem, max_nfev: int) -> tuple[np.ndarray, bool, str, int]:
-    x0 = problem.unknowns.x0()
+def _solve(problem: Problem, max_nfev: int, x0: np.ndarray | None = None) -> tuple[np.ndarray, bool, str, int]:
+    x0 = problem.unknowns.x0() if x0 is None else x0
     if problem.unknowns.n_params == 0:
         return x0, True, "nothing to fit", 0
     lo, hi = problem.unknowns.bounds()
@@ -529,7 +433,7 @@ def _solve(problem: _Problem, max_nfev: int) -> tuple[np.ndarray, bool, str, int
 
 
 # --------------------------------------------------------------------------------------------------
-# public entry points
+# argument checks and the logs' segments
 
 
 def _wind_kind(wind: bool | str | None) -> str | None:
@@ -566,6 +470,135 @@ def _mode_segments(logs: Sequence[FlightLog], mode: str, options: SegmentOptions
     return out
 
 
+def _airspeed_choice(logs: Sequence[FlightLog], use_airspeed: bool | None) -> bool:
+    """Whether to fit against the airspeed: None means when every log has an ``airspeed_m_s`` column."""
+    have = [("airspeed_m_s" in lg.data.columns) for lg in logs]
+    if use_airspeed is None:
+        return all(have)
+    if use_airspeed is True:
+        missing = [lg.name for lg, h in zip(logs, have) if not h]
+        if missing:
+            raise ValueError(f"use_airspeed: {', '.join(missing)} has no airspeed column (airspeed_m_s)")
+        return True
+    if use_airspeed is False:
+        return False
+    raise ValueError(f"use_airspeed: expected None, True or False, got {use_airspeed!r}")
+
+
+# --------------------------------------------------------------------------------------------------
+# what the fit reports beside the coefficients
+
+
+def _alpha_range(tracks: Sequence[Track], n_logs: int, mode: str, params: Params, options: SegmentOptions,
+                 use_airspeed: bool, fit_initial: bool) -> tuple[float, float]:
+    """Angles of attack the start set flies on the tracks, widened by the margin [rad]."""
+    probe = Problem(tracks, n_logs, mode, params, (), None, fit_initial, options, (0.0, 1.0), None, use_airspeed)
+    alpha = np.concatenate([f.alpha_rad for f in probe.flown(probe.unknowns.x0())])
+    return _widened(float(np.nanmin(alpha)), float(np.nanmax(alpha)))
+
+
+def _widened(lo: float, hi: float) -> tuple[float, float]:
+    lo, hi = lo - _ALPHA_MARGIN, hi + _ALPHA_MARGIN
+    if hi - lo < 0.05:  # a span this narrow would make the drag coordinates ill-conditioned
+        mid = 0.5 * (lo + hi)
+        lo, hi = mid - 0.025, mid + 0.025
+    return lo, hi
+
+
+def _envelope(problem: Problem, x: np.ndarray) -> ModeEnvelope:
+    """Alpha and airspeed as the fitted model flies the segments (at the samples), held pitches and throttles."""
+    flown = problem.flown(x)
+    alpha = np.concatenate([f.alpha_rad for f in flown])
+    air = np.concatenate([f.airspeed_m_s for f in flown])
+    pitch = [tr.segment.pitch_rad for tr in problem.tracks]
+    thr = [tr.segment.throttle for tr in problem.tracks]
+
+    def rng(v):
+        return float(np.nanmin(v)), float(np.nanmax(v))
+
+    return ModeEnvelope(alpha_rad=rng(alpha), airspeed_m_s=rng(air), pitch_rad=rng(pitch), throttle=rng(thr))
+
+
+def _physical_findings(params: Params, mode: str) -> tuple[list[Finding], bool]:
+    """The findings of :func:`model.flight.checks.check_params` on ``mode``'s set, and whether checks ran."""
+    from model.flight import checks
+
+    check = getattr(checks, "check_params", None)
+    if check is None:
+        return [], False
+    return [f for f in check(params) if f.mode == mode], True
+
+
+def _airspeed_wind(problem: Problem, logs: Sequence[FlightLog]) -> tuple[dict[str, tuple[float, float]], dict[str, Wind], dict[str, Wind]]:
+    """Horizontal wind per segment and per log from ground speed minus the horizontal airspeed [m/s].
+
+    The horizontal airspeed is ``sqrt(V^2 - vh_air^2)`` of the measured airspeed V and vertical speed;
+    the standard error counts the samples' correlation (their long-run standard deviation).
+    """
+    per_seg: dict[str, tuple[float, float]] = {}
+    acc: dict[int, list[tuple[float, float, int]]] = {}
+    for tr in problem.tracks:
+        wh = problem.params.wind.h_m_s
+        hor = np.sqrt(np.clip(tr.airspeed_m_s ** 2 - (tr.segment.vh_m_s - wh) ** 2, 0.0, None))
+        w = tr.segment.vx_m_s - hor
+        value = float(np.mean(w))
+        se = _long_run_sd(w - value) / np.sqrt(w.size)
+        per_seg[tr.segment.label] = (value, float(se))
+        acc.setdefault(tr.log, []).append((value, float(se), w.size))
+    winds, ses = {}, {}
+    for li, rows in acc.items():
+        n = np.array([r[2] for r in rows], dtype=float)
+        v = np.array([r[0] for r in rows])
+        s = np.array([r[1] for r in rows])
+        winds[logs[li].name] = Wind(float(np.sum(n * v) / n.sum()), problem.params.wind.h_m_s)
+        ses[logs[li].name] = Wind(float(np.sqrt(np.sum((n * s) ** 2)) / n.sum()), 0.0)
+    return per_seg, winds, ses
+
+
+def _ekf_wind(problem: Problem, logs: Sequence[FlightLog]) -> dict[str, dict[str, float]]:
+    """Mean EKF wind (north, east and along the track) over the fitted segments of each log that has it."""
+    out: dict[str, dict[str, float]] = {}
+    for li, lg in enumerate(logs):
+        d = lg.data
+        if "wind_n_m_s" not in d.columns or "wind_e_m_s" not in d.columns:
+            continue
+        t = d["time_s"].to_numpy()
+        sel = np.zeros(t.size, dtype=bool)
+        for tr in problem.tracks:
+            if tr.log == li:
+                sel |= (t >= tr.segment.t0_s - 1e-9) & (t <= tr.segment.t1_s + 1e-9)
+        wn, we = d["wind_n_m_s"].to_numpy()[sel], d["wind_e_m_s"].to_numpy()[sel]
+        along = float("nan")
+        raw = lg.raw
+        if "north_velocity_m_s" in raw.columns and "east_velocity_m_s" in raw.columns:
+            def on_grid(col):
+                v = raw[col].to_numpy()
+                ok = ~np.isnan(v)
+                return np.interp(t[sel], raw["time_s"].to_numpy()[ok], v[ok])
+
+            vn, ve = on_grid("north_velocity_m_s"), on_grid("east_velocity_m_s")
+            speed = np.hypot(vn, ve)
+            moving = speed > 0.5  # the track direction of a (nearly) still bird means nothing
+            if moving.any():
+                along = float(np.mean((wn * vn + we * ve)[moving] / speed[moving]))
+        out[lg.name] = {"north_m_s": float(np.mean(wn)), "east_m_s": float(np.mean(we)),
+                        "speed_m_s": float(np.hypot(np.mean(wn), np.mean(we))), "along_track_m_s": along}
+    return out
+
+
+def _prediction_rmse(logs, seg_lists, mode, fitted: Params, winds: Sequence[Wind], options, use_airspeed) -> dict[str, dict[str, float]]:
+    """RMS per log of the fitted set flown from each segment's first sample, nothing refitted."""
+    tracks = build_tracks(logs, seg_lists, options, from_switch=True, fit_initial=False, use_airspeed=use_airspeed)
+    prob = Problem(tracks, len(logs), mode, fitted, (), None, False, options, (0.0, 1.0), None, use_airspeed,
+                   fixed_wind=winds)
+    _, rmse, _ = _errors(prob, prob.unknowns.x0(), [lg.name for lg in logs])
+    return rmse
+
+
+# --------------------------------------------------------------------------------------------------
+# public entry points
+
+
 def evaluate(
     logs: FlightLog | Iterable[FlightLog],
     mode: str,
@@ -575,76 +608,158 @@ def evaluate(
     fit_wind: bool | str = False,
     options: SegmentOptions | None = None,
     max_nfev: int = 100,
+    from_switch: bool = True,
+    use_airspeed: bool | None = None,
 ) -> Evaluation:
     """Errors of ``params``' ``mode`` set on the logs' segments of that mode.
 
-    With ``fit_initial`` the initial airspeed of each segment, and with ``fit_wind`` a constant wind
-    per log, are estimated with the coefficients held (what the cross table does); otherwise the
-    segment's initial condition (mean of the first samples) and ``params.wind`` are used.
-    ``fit_wind`` is as ``wind`` of :func:`fit`.
+    With ``fit_initial`` the initial speed of each segment, and with ``fit_wind`` a constant wind per
+    log (GPS channel only), are estimated with the coefficients held (what the cross table does);
+    otherwise each segment is flown from its first sample: from the velocity measured just before its
+    switch (``from_switch``), or the seed's mean of its first samples, and ``params.wind``.
+    ``fit_wind``, ``from_switch`` and ``use_airspeed`` are as in :func:`fit`.
     """
     _mode_names(mode)
     validate_params(params)
     logs = _as_logs(logs)
+    options = SegmentOptions() if options is None else options
     seg_lists = _mode_segments(logs, mode, options)
-    wind_kind = _wind_kind(fit_wind)
-    prob = _Problem(seg_lists, mode, params, (), params.aero(mode), wind_kind, fit_initial)
+    air = _airspeed_choice(logs, use_airspeed)
+    wind_kind = None if air else _wind_kind(fit_wind)
+    tracks = build_tracks(logs, seg_lists, options, from_switch, fit_initial, air)
+    prob = Problem(tracks, len(logs), mode, params, (), wind_kind, fit_initial, options, (0.0, 1.0), None, air)
     x, _, _, _ = _solve(prob, max_nfev)
     mae, rmse, bias = _errors(prob, x, [lg.name for lg in logs])
     _, winds, _ = prob.unknowns.unpack(x)
     iv = prob.initial_velocity(x)
     st = prob.status(x)
     return Evaluation(mae=mae, rmse=rmse, bias=bias,
-                      initial={seg.label: iv[s] for s, seg in enumerate(prob.segs)},
+                      initial={tr.segment.label: iv[s] for s, tr in enumerate(prob.tracks)},
                       wind={lg.name: winds[i] for i, lg in enumerate(logs)} if wind_kind else None,
-                      status={seg.label: _STATUS_NAMES[RunStatus(int(st[s]))] for s, seg in enumerate(prob.segs)})
+                      status={tr.segment.label: _STATUS_NAMES[RunStatus(int(st[s]))] for s, tr in enumerate(prob.tracks)})
 
 
-def _fit_one(logs, seg_lists, mode, params, names, wind, fit_initial, max_nfev) -> FitResult:
-    prob = _Problem(seg_lists, mode, params, names, params.aero(mode), wind, fit_initial)
-    x, ok, msg, nfev = _solve(prob, max_nfev)
+@dataclass(frozen=True)
+class _Settings:
+    """What every fit of one call shares."""
+
+    mode: str
+    names: tuple[str, ...]
+    wind: str | None
+    fit_initial: bool
+    options: SegmentOptions
+    max_nfev: int
+    prior_scale: float
+    use_airspeed: bool
+    from_switch: bool
+    drag_bound: bool
+
+
+def _map_fit(tracks: list[Track], n_logs: int, params: Params, st: _Settings):
+    """The two-stage fit: bounded least squares, noise weights from its residuals, then MAP with the prior.
+
+    Returns the final problem, x, success, message, evaluations, the noise weights and the alpha range
+    the drag bound covers. When the fitted set flies outside that range the bound is widened to it and
+    the fit repeated once.
+    """
+    ref = _alpha_range(tracks, n_logs, st.mode, params, st.options, st.use_airspeed, st.fit_initial)
+    aero0 = params.aero(st.mode)
+    nfev = 0
+    for _ in range(2):
+        plain = Problem(tracks, n_logs, st.mode, params, st.names, st.wind, st.fit_initial, st.options, ref, None,
+                        st.use_airspeed, drag_bound=st.drag_bound)
+        x1, ok, msg, n1 = _solve(plain, st.max_nfev)
+        nfev += n1
+        weights = _noise_weights(plain, x1)
+        prob, x = plain, x1
+        if st.prior_scale > 0:
+            prior = Prior(centre=np.array([getattr(aero0, n) for n in st.names], dtype=float),
+                          width=prior_widths(aero0, st.names, st.prior_scale))
+            prob = Problem(tracks, n_logs, st.mode, params, st.names, st.wind, st.fit_initial, st.options, ref, prior,
+                           st.use_airspeed, drag_bound=st.drag_bound)
+            prob.set_weights(weights)
+            x, ok, msg, n2 = _solve(prob, st.max_nfev)
+            nfev += n2
+        alpha = np.concatenate([f.alpha_rad for f in prob.flown(x)])
+        lo, hi = float(np.nanmin(alpha)), float(np.nanmax(alpha))
+        if not st.drag_bound or (lo >= ref[0] - 1e-6 and hi <= ref[1] + 1e-6):
+            break
+        ref = _widened(min(lo, ref[0] + _ALPHA_MARGIN), max(hi, ref[1] - _ALPHA_MARGIN))
+    return prob, x, ok, msg, nfev, weights, ref
+
+
+def _fit_one(logs: Sequence[FlightLog], seg_lists, params: Params, st: _Settings) -> FitResult:
+    tracks = build_tracks(logs, seg_lists, st.options, st.from_switch, st.fit_initial, st.use_airspeed)
+    prob, x, ok, msg, nfev, weights, ref = _map_fit(tracks, len(logs), params, st)
+    unknowns = prob.unknowns
+    k, names = unknowns.k, st.names
     J = prob.jacobian(x)
     r = prob.residuals(x)
-    cov_full = _sandwich_covariance(J, r, prob.blocks())
-    se_full = np.sqrt(np.clip(np.diag(cov_full), 0.0, None))
-    unknowns = prob.unknowns
-    k = unknowns.k
-    cov = cov_full[:k, :k]
+    n_res = prob.n_res
+    Jd, rd = J[:n_res], r[:n_res]
+    P = J[n_res:].T @ J[n_res:] if prob.prior is not None else None
+    cov_x = _sandwich_covariance(Jd, rd, prob.blocks(), P)
+    se_x = np.sqrt(np.clip(np.diag(cov_x), 0.0, None))
+    M = unknowns.M
+    cov = M @ cov_x[:k, :k] @ M.T
     with np.errstate(invalid="ignore", divide="ignore"):
         d = np.sqrt(np.diag(cov))
         corr = cov / np.outer(d, d)
     aero, winds, _ = unknowns.unpack(x)
-    iv = prob.initial_velocity(x)
+    estimate = unknowns.coefficients(x)
     log_names = [lg.name for lg in logs]
     mae, rmse, bias = _errors(prob, x, log_names)
-    st = prob.status(x)
-    bad = [f"{seg.label}: {_STATUS_NAMES[RunStatus(int(st[s]))]}" for s, seg in enumerate(prob.segs)
-           if st[s] not in (RunStatus.TIME_LIMIT, RunStatus.REACHED_X)]
+    status = prob.status(x)
+    bad = [f"{tr.segment.label}: {_STATUS_NAMES[RunStatus(int(status[s]))]}" for s, tr in enumerate(prob.tracks)
+           if status[s] not in (RunStatus.TIME_LIMIT, RunStatus.REACHED_X)]
     if bad:
         ok = False
         msg = f"{msg}; simulations that did not complete: {'; '.join(bad)}"
-    lo, _ = unknowns.bounds()
-    at_bound = [n for j, n in enumerate(names) if np.isfinite(lo[j]) and x[j] <= lo[j] + 1e-9]
-    if at_bound:
-        msg += f"; {', '.join(at_bound)} at the lower bound (0): the logs do not identify it and its standard error is not meaningful"
-    if np.linalg.matrix_rank(J.T @ J) < unknowns.n_params:
+    active = unknowns.active_bounds(x)
+    if active:
+        msg += f"; on a physical bound: {', '.join(active)}"
+
+    # what the logs determine: their information on the coefficients, in noise units, nuisance marginalised
+    Jw = (Jd / prob.weights[:, None]) * np.repeat(weights, [b - a for a, b in prob.blocks()])[:, None]
+    info_z = marginal_information(Jw.T @ Jw, k)
+    info_c = unknowns.M_inv.T @ info_z @ unknowns.M_inv
+    widths = prior_widths(params.aero(st.mode), names, st.prior_scale if st.prior_scale > 0 else 1.0)
+    dirs = directions(info_c, names, widths, estimate, with_prior=prob.prior is not None)
+    pairs = correlated_pairs(info_c, names)
+    if prob.prior is None and np.linalg.matrix_rank(Jd.T @ Jd) < unknowns.n_params:
         msg += "; the Jacobian is rank deficient: some coefficients are not identified by these logs"
+
     wind_d = wind_se = None
-    if wind:
-        wse = se_full[k : k + unknowns.nw].reshape(-1, unknowns.nwl)
+    segment_wind: dict[str, tuple[float, float]] = {}
+    if st.use_airspeed:
+        segment_wind, wind_d, wind_se = _airspeed_wind(prob, logs)
+    elif st.wind:
+        wse = se_x[k : k + unknowns.nw].reshape(-1, unknowns.nwl)
         wind_d = {n: winds[i] for i, n in enumerate(log_names)}
         # a component held fixed has no standard error: 0
         wind_se = {n: Wind(float(wse[i, 0]), float(wse[i, 1]) if unknowns.nwl == 2 else 0.0) for i, n in enumerate(log_names)}
-    fitted = params.with_aero(mode, aero)
+    env = _envelope(prob, x)
+    old = params.envelope if params.envelope is not None else Envelope()
+    fitted = dataclasses.replace(params.with_aero(st.mode, aero), envelope=dataclasses.replace(old, **{st.mode: env}))
+    findings, checks_run = _physical_findings(fitted, st.mode)
+    pred_winds = winds if (st.wind and not st.use_airspeed) else [params.wind] * len(logs)
+    prediction = _prediction_rmse(logs, seg_lists, st.mode, fitted, pred_winds, st.options, st.use_airspeed)
+    iv = prob.initial_velocity(x)
+    prior_d = None
+    if prob.prior is not None:
+        prior_d = {n: (float(c), float(w)) for n, c, w in zip(names, prob.prior.centre, prob.prior.width)}
     return FitResult(
-        mode=mode, names=tuple(names),
+        mode=st.mode, names=tuple(names),
         coefficients={n: float(getattr(aero, n)) for n in names},
-        stderr={n: float(se_full[j]) for j, n in enumerate(names)},
+        stderr={n: float(np.sqrt(max(cov[j, j], 0.0))) for j, n in enumerate(names)},
         covariance=cov, correlation=corr, wind=wind_d, wind_stderr=wind_se, params=fitted,
         mae=mae, rmse=rmse, bias=bias,
-        initial={seg.label: iv[s] for s, seg in enumerate(prob.segs)},
-        cross_table=None, segments=[seg.label for seg in prob.segs], n_samples=int(prob.n_res // 2),
-        success=ok, message=msg, nfev=nfev,
+        initial={tr.segment.label: iv[s] for s, tr in enumerate(prob.tracks)},
+        cross_table=None, segments=[tr.segment.label for tr in prob.tracks], n_samples=int(n_res // 2),
+        success=ok, message=msg, nfev=nfev, channels=_channels(st.use_airspeed), from_switch=st.from_switch,
+        prior=prior_d, bounds_active=active, identifiability=dirs, correlated=pairs, envelope=env,
+        prediction=prediction, findings=findings, checks_run=checks_run, segment_wind=segment_wind,
+        ekf_wind=_ekf_wind(prob, logs),
     )
 
 
@@ -659,6 +774,10 @@ def fit(
     options: SegmentOptions | None = None,
     cross: bool = True,
     max_nfev: int = 200,
+    prior_scale: float = 1.0,
+    from_switch: bool = True,
+    use_airspeed: bool | None = None,
+    drag_bound: bool = False,
 ) -> FitResult:
     """Fit the ``mode`` coefficient set to the logs' segments of that mode (jointly over all logs).
 
@@ -668,31 +787,46 @@ def fit(
     mode : {'glide', 'climb'}
         Which set: glide (Cd1, Cd2, CL1, CL2, CdL) or climb (the same and F_N).
     params : Params
-        Airframe, the starting values of the set, and the coefficients held fixed.
+        Airframe, the start of the set (and the prior's centre), and the coefficients held fixed.
     wind : bool or str
-        Also fit a constant wind per log [m/s]: ``True`` or ``'x'`` its horizontal component,
-        ``'xh'`` the vertical one too. A vertical wind only offsets the vertical velocity, which the
-        coefficients can mimic by sinking faster or slower at every pitch; it is identified only
-        by logs with many pitches, so the default leaves it at ``params.wind.h_m_s``.
+        GPS channel only: also fit a constant wind per log [m/s]: ``True`` or ``'x'`` its horizontal
+        component, ``'xh'`` the vertical one too. A vertical wind only offsets the vertical velocity,
+        which the coefficients can mimic by sinking faster or slower at every pitch; it is identified
+        only by logs with many pitches, so the default leaves it at ``params.wind.h_m_s``. On the
+        airspeed channel the wind follows from ground speed minus airspeed and is not fitted.
     names : sequence of str, optional
         Fit only these coefficients of the set (default: all of the mode); the rest stay as in
         ``params``.
     fit_initial : bool
-        Fit each segment's initial airspeed too (default; the body-z velocity starts settled, see
-        :class:`_Unknowns`); otherwise hold the initial velocity at the mean of the first
-        ``options.n_initial`` samples, as the seed did.
+        Fit each segment's initial speed too (default: the horizontal speed just before its switch,
+        or, for a segment with no switch before it, its body-x airspeed with the body-z velocity
+        settled); otherwise hold it at the measurement.
     options : SegmentOptions, optional
         How the logs are split and preprocessed.
     cross : bool
         Also fit every log alone and build the cross table (Tables 3.1/3.2).
     max_nfev : int
-        Budget of residual evaluations per fit.
+        Budget of residual evaluations per least-squares stage.
+    prior_scale : float
+        Multiplies the prior widths (:func:`model.logs.fit_problem.prior_widths`); 0 fits without a
+        prior (bounded least squares only).
+    from_switch : bool
+        Fly every segment from its mode switch, the pitch-step transient included, with the model's
+        vertical speed through the log's filter (default); False starts each after ``options.trim_s``
+        with the fast mode settled (the previous method).
+    use_airspeed : bool or None
+        Fit against the airspeed column (None: when every log has one).
+    drag_bound : bool
+        Also keep the drag ``Cd1 + Cd2 alpha`` >= 0 over the whole range of angles of attack the logs
+        fly (by default only its value at zero alpha, ``Cd1``, is bounded; a log whose true set has
+        negative drag where it flies is then fitted without bias, and the physical checks flag it).
 
     Returns
     -------
     FitResult
         ``success`` is False (with the reason in ``message``) if the optimiser did not converge or a
-        segment's simulation stalled or reversed at the estimate.
+        segment's simulation stalled or reversed at the estimate. ``findings`` lists the physical
+        checks the fitted set fails.
     """
     all_names = _mode_names(mode)
     validate_params(params)
@@ -704,14 +838,23 @@ def fit(
         raise ValueError(f"names: expected distinct names among {', '.join(all_names)}, got {list(names)}")
     if not (isinstance(max_nfev, (int, np.integer)) and max_nfev > 0):
         raise ValueError(f"max_nfev: must be a positive integer, got {max_nfev!r}")
+    if isinstance(prior_scale, bool) or not (isinstance(prior_scale, (int, float)) and np.isfinite(prior_scale) and prior_scale >= 0):
+        raise ValueError(f"prior_scale: must be a finite number >= 0, got {prior_scale!r}")
+    options = SegmentOptions() if options is None else options
+    air = _airspeed_choice(logs, use_airspeed)
+    st = _Settings(mode=mode, names=tuple(names), wind=None if air else wind, fit_initial=fit_initial, options=options,
+                   max_nfev=int(max_nfev), prior_scale=float(prior_scale), use_airspeed=air, from_switch=bool(from_switch),
+                   drag_bound=bool(drag_bound))
     seg_lists = _mode_segments(logs, mode, options)
-    result = _fit_one(logs, seg_lists, mode, params, names, wind, fit_initial, max_nfev)
+    result = _fit_one(logs, seg_lists, params, st)
+    if air and wind:
+        result.message += "; the wind comes from ground speed minus airspeed (not fitted)"
     if not cross:
         return result
     sets: dict[str, FitResult] = {}
     if len(logs) > 1:
         for lg, segs in zip(logs, seg_lists):
-            sets[f"fit on {lg.name}"] = _fit_one([lg], [segs], mode, params, names, wind, fit_initial, max_nfev)
+            sets[f"fit on {lg.name}"] = _fit_one([lg], [segs], params, st)
         sets["joint"] = result
     else:
         sets[f"fit on {logs[0].name}"] = result
@@ -722,11 +865,54 @@ def fit(
             if lg.name in res.mae:
                 table[set_name][lg.name] = res.mae[lg.name]
                 continue
-            ev = evaluate([lg], mode, res.params, fit_initial=fit_initial, fit_wind=wind, options=options)
+            ev = evaluate([lg], mode, res.params, fit_initial=fit_initial, fit_wind=st.wind or False, options=options,
+                          from_switch=st.from_switch, use_airspeed=air)
             table[set_name][lg.name] = ev.mae[lg.name]
     result.cross_table = CrossTable(sets=tuple(sets), logs=tuple(lg.name for lg in logs),
                                     coefficients={k: v.coefficients for k, v in sets.items()}, mae=table)
     return result
+
+
+def predict(
+    logs: FlightLog | Iterable[FlightLog],
+    mode: str,
+    params: Params,
+    *,
+    options: SegmentOptions | None = None,
+    use_airspeed: bool | None = None,
+) -> list[SegmentPrediction]:
+    """Every segment of ``mode`` flown by ``params`` from its first sample, nothing fitted.
+
+    A segment that follows a mode switch starts from the velocity measured just before the switch
+    (the mean of the last 0.5 s), re-projected onto its pitch, as the planner flies every switch; the
+    first segment of a log starts from its first samples with the fast mode settled. ``params.wind``
+    is the wind (on the airspeed channel it matters only for the ground velocity shown).
+    """
+    _mode_names(mode)
+    validate_params(params)
+    logs = _as_logs(logs)
+    options = SegmentOptions() if options is None else options
+    seg_lists = _mode_segments(logs, mode, options)
+    air = _airspeed_choice(logs, use_airspeed)
+    tracks = build_tracks(logs, seg_lists, options, from_switch=True, fit_initial=False, use_airspeed=air)
+    prob = Problem(tracks, len(logs), mode, params, (), None, False, options, (0.0, 1.0), None, air)
+    x = prob.unknowns.x0()
+    r = prob.data_residuals(x)
+    flown = prob.flown(x)
+    st = prob.status(x)
+    chans = _channels(air)
+    out = []
+    for s, tr in enumerate(prob.tracks):
+        a, n = prob.row0[s], tr.n
+        pred = r[a : a + 2 * n] + prob.data[a : a + 2 * n]
+        meas = {chans[0]: tr.first_channel.copy(), chans[1]: tr.segment.vh_m_s.copy()}
+        rm = {chans[0]: float(np.sqrt(np.mean(r[a : a + n] ** 2))), chans[1]: float(np.sqrt(np.mean(r[a + n : a + 2 * n] ** 2)))}
+        f = flown[s]
+        out.append(SegmentPrediction(label=tr.segment.label, start=tr.start, t_s=tr.segment.t_s.copy(), vx_m_s=f.vx_m_s,
+                                     vh_m_s=f.vh_m_s, airspeed_m_s=f.airspeed_m_s, alpha_rad=f.alpha_rad,
+                                     vh_filtered_m_s=pred[n:], measured=meas, rmse=rm,
+                                     status=_STATUS_NAMES[RunStatus(int(st[s]))]))
+    return out
 
 
 def simulate_segment(
@@ -753,12 +939,13 @@ def simulate_segment(
     if not isinstance(segment, Segment):
         raise ValueError(f"segment: expected a model.logs.Segment, got {type(segment).__name__}")
     validate_params(params)
-    prob = _Problem([[segment]], segment.mode, params, (), params.aero(segment.mode), None, False,
-                    initial=[initial] if initial is not None else None)
-    r = prob.residuals(prob.unknowns.x0())
-    n = segment.n_samples
-    pred = r + prob.data
-    return segment.t_s.copy(), pred[:n], pred[n:]
+    v0 = (segment.vx0_m_s, segment.vh0_m_s) if initial is None else (float(initial[0]), float(initial[1]))
+    dt = float(np.median(np.diff(segment.t_s))) if segment.n_samples > 1 else 0.1
+    tr = Track(segment=segment, log=0, dt_s=dt, airspeed_m_s=None, start="measured", v0_m_s=v0, air0_m_s=float("nan"),
+               filtered=False)
+    prob = Problem([tr], 1, segment.mode, params, (), None, False, SegmentOptions(), (0.0, 1.0))
+    f = prob.flown(prob.unknowns.x0())[0]
+    return segment.t_s.copy(), f.vx_m_s, f.vh_m_s
 
 
 # --------------------------------------------------------------------------------------------------

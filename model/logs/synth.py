@@ -15,7 +15,11 @@ then measured the way the Robird's sensors would:
   assumption (section 3.0.2: the stroke-averaged force is what moves the bird), so the coefficients
   behind a log are recoverable;
 * battery voltage and current (optional) from a power model P(throttle) and a battery with internal
-  resistance, with noise.
+  resistance, with noise;
+* airspeed (optional): the true airspeed with white noise and, while climbing, the flapping surge;
+* the autopilot EKF's wind estimate (optional): the true wind as north/east components (moving-to,
+  along the constant track ``heading_rad``) with white noise, and beside it the GPS velocity
+  components, so a reader knows the track.
 
 Three column styles write the same flight the way different exports do: ``canonical`` (the schema of
 :mod:`model.logs.schema`, SI), ``ardupilot`` (``TimeUS``, ``GPS.Spd``, ``BARO.Alt``, ``ATT.Pitch`` in degrees,
@@ -126,6 +130,8 @@ class Noise:
         [m/s] and altitude [m]
     time_jitter_s : jitter of the row time stamps (uniform, +-) [s]
     voltage_V, current_A : battery sensor noise [V], [A]
+    airspeed_m_s : airspeed sensor noise [m/s]
+    ekf_wind_m_s : noise of the EKF's wind estimate, per component [m/s]
     """
 
     gps_speed_m_s: float = 0.15
@@ -138,6 +144,8 @@ class Noise:
     time_jitter_s: float = 0.0
     voltage_V: float = 0.03
     current_A: float = 0.2
+    airspeed_m_s: float = 0.3
+    ekf_wind_m_s: float = 0.3
 
 
 @dataclass(frozen=True)
@@ -165,6 +173,12 @@ class LogSpec:
         Constant track (for the north/east velocities of the custom style) [rad from north].
     with_power : bool
         Write battery voltage and current.
+    with_airspeed : bool
+        Write an airspeed column (``airspeed_m_s``; ``ARSP.Airspeed``; ``airspeed_kmh`` in km/h).
+    with_ekf_wind : bool
+        Write the EKF's wind (``wind_n_m_s``, ``wind_e_m_s``; ``XKF2.VWN``, ``XKF2.VWE``; ``wind_n``,
+        ``wind_e``) and, in the canonical and ArduPilot styles, the GPS velocity north and east
+        (``north_velocity_m_s``, ``east_velocity_m_s``; ``GPS.VelN``, ``GPS.VelE``) beside the speed.
     noise : Noise
     battery_V, battery_ohm : float
         Open-circuit voltage [V] and internal resistance [ohm] of the battery.
@@ -182,6 +196,8 @@ class LogSpec:
     start_altitude_m: float = 60.0
     heading_rad: float = 0.6
     with_power: bool = False
+    with_airspeed: bool = False
+    with_ekf_wind: bool = False
     noise: Noise = field(default_factory=Noise)
     battery_V: float = 11.8
     battery_ohm: float = 0.03
@@ -314,6 +330,20 @@ def generate(spec: LogSpec) -> tuple[pd.DataFrame, TrueFlight]:
         cols["baro_ft"] = np.round(baro / 0.3048, 3)
         cols["nose_deg"] = np.round(np.degrees(pitch), 3)
         cols["motor_pct"] = np.round(thr * 100.0, 2)
+    if spec.with_airspeed:
+        air = truth.airspeed_m_s + rng.normal(0, nz.airspeed_m_s, n) + nz.flap_speed_m_s * flap_q
+        name = {"canonical": "airspeed_m_s", "ardupilot": "ARSP.Airspeed", "custom": "airspeed_kmh"}[spec.style]
+        cols[name] = np.round(air * (3.6 if spec.style == "custom" else 1.0), 3)
+    if spec.with_ekf_wind:
+        cn, ce = math.cos(spec.heading_rad), math.sin(spec.heading_rad)
+        wx = spec.truth.wind.x_m_s
+        names = {"canonical": ("wind_n_m_s", "wind_e_m_s"), "ardupilot": ("XKF2.VWN", "XKF2.VWE"), "custom": ("wind_n", "wind_e")}[spec.style]
+        cols[names[0]] = np.round(wx * cn + rng.normal(0, nz.ekf_wind_m_s, n), 3)
+        cols[names[1]] = np.round(wx * ce + rng.normal(0, nz.ekf_wind_m_s, n), 3)
+        if spec.style != "custom":  # the custom style already writes north/east velocities
+            vel = {"canonical": ("north_velocity_m_s", "east_velocity_m_s"), "ardupilot": ("GPS.VelN", "GPS.VelE")}[spec.style]
+            cols[vel[0]] = np.round(gps_col * cn, 3)
+            cols[vel[1]] = np.round(gps_col * ce, 3)
     if spec.with_power:
         p_w = _power_model().power_W(thr)
         r, v0 = spec.battery_ohm, spec.battery_V
@@ -351,7 +381,8 @@ def truth_dict(spec: LogSpec) -> dict:
         "wind": d["wind"],
         "airframe": d["airframe"],
         "phases": [dataclasses.asdict(p) for p in spec.phases],
-        "noise": dataclasses.asdict(spec.noise),
+        "noise": {k: v for k, v in dataclasses.asdict(spec.noise).items()  # the sensors the log has
+                  if (k != "airspeed_m_s" or spec.with_airspeed) and (k != "ekf_wind_m_s" or spec.with_ekf_wind)},
         "start": {"airspeed_m_s": spec.start_airspeed_m_s, "altitude_m": spec.start_altitude_m},
     }
     if spec.with_power:
