@@ -187,17 +187,18 @@ def _format_wind(result) -> list[str]:
 
 
 def _format_errors(result) -> list[str]:
-    c1, c2 = (_chan(c) for c in result.channels)
-    lines = [f"  errors per log [m/s] (initial speeds fitted):  MAE {c1:<3}  MAE {c2}  RMSE {c1}  RMSE {c2}  bias {c1}  bias {c2}"]
+    k1, k2 = result.channels
+    c1, c2 = ("air" if k1 == "airspeed_m_s" else "vx"), "vh"
+    lines = ["  errors per log [m/s], initial speeds fitted" + (" (air: airspeed)" if c1 == "air" else "") + ":",
+             f"    {'':<26} MAE {c1}   MAE {c2}  RMSE {c1}  RMSE {c2}  bias {c1}  bias {c2}"]
     for log in result.mae:
         m, r, b = result.mae[log], result.rmse[log], result.bias[log]
-        k1, k2 = result.channels
-        lines.append(f"    {log:<26}                 {m[k1]:8.4f} {m[k2]:8.4f} {r[k1]:8.4f} {r[k2]:8.4f} {b[k1]:+8.4f} {b[k2]:+8.4f}")
+        lines.append(f"    {log:<26} {m[k1]:8.4f} {m[k2]:8.4f} {r[k1]:8.4f} {r[k2]:8.4f} {b[k1]:+8.4f} {b[k2]:+8.4f}")
     if result.prediction:
-        lines.append(f"  predicted from each segment's first sample (nothing refitted), RMSE [m/s]:  {c1}      {c2}")
+        lines.append("  predicted from each segment's first sample, nothing refitted (the set as a planner flies it):")
+        lines.append(f"    {'':<26}RMSE {c1}  RMSE {c2}")
         for log, r in result.prediction.items():
-            k1, k2 = result.channels
-            lines.append(f"    {log:<26}                                   {r[k1]:8.4f} {r[k2]:8.4f}")
+            lines.append(f"    {log:<26} {r[k1]:8.4f} {r[k2]:8.4f}")
     return lines
 
 
