@@ -9,7 +9,6 @@ without --force.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 
 import numpy as np
@@ -254,15 +253,3 @@ def test_prior_scale_is_checked_and_zero_fits_without_a_prior(tmp_path):
     res = fit(a, "glide", START, cross=False, prior_scale=0.0)
     assert res.prior is None and all(d.status in ("determined", "partly", "prior") for d in res.identifiability)
     assert fit(a, "glide", START, cross=False).prior["CL2"] == (START.glide.CL2, pytest.approx(0.3))
-
-
-def test_drag_bound_keeps_the_drag_positive_where_the_logs_fly(tmp_path):
-    # the seed's glide set has negative drag above alpha 0.177 rad; a glide at pitch +0.02 flies there
-    seed_truth = dataclasses.replace(START, glide=get_preset("seed-2018").glide)
-    log, _ = _glide_log(tmp_path, "d02", 0.02, 81, dur=12.0, truth=seed_truth)
-    free = fit(log, "glide", START, cross=False)
-    bound = fit(log, "glide", START, cross=False, drag_bound=True)
-    lo, hi = bound.envelope.alpha_rad
-    drag = [bound.coefficients["Cd1"] + bound.coefficients["Cd2"] * a for a in (lo, hi)]
-    assert min(drag) >= -1e-9, drag
-    assert free.coefficients["Cd1"] + free.coefficients["Cd2"] * hi < 0  # the data themselves want negative drag there

@@ -136,7 +136,7 @@ def _format_coefficients(result, start) -> list[str]:
             tail = f"{'(none)':>11}"
         lines.append(f"  {n:<10} {result.coefficients[n]:+13.5g} {result.stderr[n]:10.3g} {getattr(start, n):+10.5g} {tail}")
     if result.bounds_active:
-        lines.append("  on a physical bound: " + "; ".join(result.bounds_active))
+        lines.append("  at their physical bound (0): " + ", ".join(result.bounds_active))
     if len(result.names) > 1:
         lines.append("  correlations: " + " ".join(f"{n:>6}" for n in result.names))
         for i, n in enumerate(result.names):
@@ -276,8 +276,7 @@ def _cmd_fit(args: argparse.Namespace) -> int:
     wind = ("xh" if args.vertical_wind else "x") if args.wind else False
     result = fit(logs, args.mode, params, wind=wind, names=names, fit_initial=not args.seed_initial,
                  options=options, cross=not args.no_cross, prior_scale=args.prior_scale,
-                 from_switch=not args.trimmed_start, use_airspeed=False if args.no_airspeed else None,
-                 drag_bound=args.drag_bound)
+                 from_switch=not args.trimmed_start, use_airspeed=False if args.no_airspeed else None)
     power = fit_power(logs, args.power, options) if args.power else None
     refused = bool(args.out) and bool(result.findings) and not args.force
     if args.out and not refused:
@@ -343,8 +342,7 @@ def register(sub) -> None:
                    help="ignore an airspeed column: fit against the GPS ground speed (with --wind: the GPS-only wind fit)")
     p.add_argument("--trimmed-start", action="store_true",
                    help="fly each segment from after the --trim instead of from its mode switch (the previous method)")
-    p.add_argument("--drag-bound", action="store_true",
-                   help="keep the drag Cd1 + Cd2 alpha >= 0 over all the angles of attack the logs fly (default: Cd1 >= 0)")
+
     _add_log_options(p)
     add_params_options(p)  # the fit starts from these (default here: the calibrated preset)
     p.set_defaults(func=_cmd_fit)

@@ -22,10 +22,9 @@ Where the flight starts (``Track.start``):
   velocity starts where the fast mode has settled;
 * ``'measured'``: the seed's start, the mean of the first samples, nothing fitted.
 
-What is unknown (:class:`Unknowns`): the coefficients, in coordinates in which their physical signs are
-box bounds (``Cd1``, ``CL2``, ``CdL``, ``F_N`` >= 0; optionally the drag ``Cd1 + Cd2 alpha`` >= 0 at
-both ends of the angle-of-attack range the logs fly, so everywhere between), the wind per log, one
-initial speed per segment. A Gaussian prior on the coefficients (:class:`Prior`: the start set, with stated widths)
+What is unknown (:class:`Unknowns`): the coefficients, bounded to their physical signs (``Cd1``, the
+drag at zero alpha, ``CL2``, ``CdL`` and ``F_N`` >= 0), the wind per log, one initial speed per
+segment. A Gaussian prior on the coefficients (:class:`Prior`: the start set, with stated widths)
 adds one residual per coefficient, so directions the logs do not determine stay at the prior instead
 of wandering.
 """
@@ -65,9 +64,11 @@ CLIMB_NAMES: tuple[str, ...] = GLIDE_NAMES + ("F_N",)
 
 # typical magnitudes: floors of the finite-difference steps
 _SCALE = {"Cd1": 0.01, "Cd2": 0.1, "CL1": 0.1, "CL2": 0.1, "CdL": 1.0, "F_N": 1.0}
-#: Coefficients whose physical sign is >= 0: the lift grows with alpha, induced drag damps, thrust
-#: pushes (``Cd1``, the drag at zero alpha, too, unless :class:`Unknowns` bounds the drag over a range).
-_NONNEGATIVE = ("CL2", "CdL", "F_N")
+#: Coefficients whose physical sign is >= 0: the drag at zero alpha (where body and wind axes agree),
+#: a lift that grows with alpha, an induced drag that damps, a thrust that pushes. The body-axis drag
+#: ``Cd1 + Cd2 alpha`` may turn negative at larger alpha (the normal force tilts forward in body
+#: axes); whether the set then adds energy is for the physical checks (:mod:`model.flight.checks`).
+_NONNEGATIVE = ("Cd1", "CL2", "CdL", "F_N")
 #: The prior's standard deviation of a coefficient: this fraction of its start value, at least
 #: :data:`PRIOR_FLOOR` (so a start value near 0 still lets the logs move it).
 PRIOR_FRACTION = 0.5
@@ -232,17 +233,11 @@ class Unknowns:
     the horizontal speed just before the switch (ground speed, or airspeed on the airspeed channel)
     for a 'switch' track, the body-x airspeed for a 'settled' one.
 
-    The coefficients are ``c = M z``. Bounds on z are the physical signs: ``Cd1`` (the drag at zero
-    alpha), ``CL2``, ``CdL`` and ``F_N`` >= 0. With ``drag_bound`` the drag is kept >= 0 over the
-    whole angle-of-attack range ``alpha_ref`` the logs fly: when both ``Cd1`` and ``Cd2`` are fitted
-    their coordinates are then the drag coefficients at the two ends of that range, each >= 0 (hence
-    the drag everywhere between, it being linear in alpha); one of them alone gets the bound that
-    keeps both ends >= 0.
+    The coefficients are bounded to their physical signs (:data:`_NONNEGATIVE`).
     """
 
     def __init__(self, tracks: Sequence[Track], names: Sequence[str], base_aero: AeroCoefficients, wind: str | None,
-                 fit_initial: bool, fixed_wind: Sequence[Wind], alpha_ref: tuple[float, float], use_airspeed: bool,
-                 drag_bound: bool = False):
+                 fit_initial: bool, fixed_wind: Sequence[Wind], use_airspeed: bool):
         self.tracks = list(tracks)
         self.names = tuple(names)
         self.base_aero = base_aero
@@ -250,61 +245,19 @@ class Unknowns:
         self.nwl = {None: 0, "x": 1, "xh": 2}[wind]
         self.fit_initial = fit_initial
         self.fixed_wind = list(fixed_wind)
-        self.alpha_ref = (float(alpha_ref[0]), float(alpha_ref[1]))
         self.use_airspeed = use_airspeed
-        self.drag_bound = drag_bound
         self.k = len(self.names)
         self.nw = self.nwl * len(self.fixed_wind)
         self.ni = len(self.tracks) if fit_initial else 0
         self.n_params = self.k + self.nw + self.ni
-        self._build_coordinates()
-
-    # ---- coefficient coordinates
-    def _build_coordinates(self) -> None:
-        k, names, base = self.k, self.names, self.base_aero
-        a_lo, a_hi = self.alpha_ref
-        M = np.eye(k)
-        lo = np.full(k, -np.inf)
-        hi = np.full(k, np.inf)
-        labels = list(names)
-        if not self.drag_bound:
-            pass
-        elif "Cd1" in names and "Cd2" in names:
-            i1, i2 = names.index("Cd1"), names.index("Cd2")
-            span = a_hi - a_lo
-            M[i1, i1], M[i1, i2] = 1.0 + a_lo / span, -a_lo / span
-            M[i2, i1], M[i2, i2] = -1.0 / span, 1.0 / span
-            lo[i1] = lo[i2] = 0.0
-            labels[i1], labels[i2] = f"drag at alpha {a_lo:+.3f} rad", f"drag at alpha {a_hi:+.3f} rad"
-        elif "Cd1" in names:
-            lo[names.index("Cd1")] = max(-base.Cd2 * a_lo, -base.Cd2 * a_hi)
-            labels[names.index("Cd1")] = "Cd1 (drag >= 0 over the alpha flown)"
-        elif "Cd2" in names:
-            j = names.index("Cd2")
-            for a in (a_lo, a_hi):  # Cd1 + Cd2 a >= 0 with Cd1 held
-                if a > 0:
-                    lo[j] = max(lo[j], -base.Cd1 / a)
-                elif a < 0:
-                    hi[j] = min(hi[j], -base.Cd1 / a)
-            if lo[j] > hi[j]:  # the held Cd1 leaves no physical Cd2: leave it free
-                lo[j], hi[j] = -np.inf, np.inf
-            labels[j] = "Cd2 (drag >= 0 over the alpha flown)"
-        for j, n in enumerate(names):
-            if n in _NONNEGATIVE or (n == "Cd1" and labels[j] == "Cd1"):
-                lo[j] = max(lo[j], 0.0)
-        self.M = M
-        self.M_inv = np.linalg.inv(M)
-        self.z_lo, self.z_hi = lo, hi
-        self.z_labels = labels
 
     def coefficients(self, x: np.ndarray) -> np.ndarray:
         """The fitted coefficients' values at ``x``, shape (k,)."""
-        return self.M @ x[: self.k]
+        return x[: self.k]
 
     def x0(self) -> np.ndarray:
         """The start, shape (n_params,): ``base_aero``, ``fixed_wind``, each track's measured initial speed."""
-        c0 = np.array([getattr(self.base_aero, n) for n in self.names], dtype=float)
-        parts = [self.M_inv @ c0]
+        parts = [np.array([getattr(self.base_aero, n) for n in self.names], dtype=float)]
         if self.wind:
             parts.append(np.array([[w.x_m_s, w.h_m_s][: self.nwl] for w in self.fixed_wind], dtype=float).ravel())
         if self.fit_initial:
@@ -325,15 +278,16 @@ class Unknowns:
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper bounds of x, each shape (n_params,)."""
         lo = np.full(self.n_params, -np.inf)
-        hi = np.full(self.n_params, np.inf)
-        lo[: self.k], hi[: self.k] = self.z_lo, self.z_hi
+        for j, n in enumerate(self.names):
+            if n in _NONNEGATIVE:
+                lo[j] = 0.0
         lo[self.k + self.nw :] = 0.1  # a forward speed: the Robird flies forwards
-        return lo, hi
+        return lo, np.full(self.n_params, np.inf)
 
     def steps(self, x: np.ndarray) -> np.ndarray:
         """Finite-difference step of each unknown at ``x``, shape (n_params,): relative, with a floor."""
         floor = np.ones(self.n_params)
-        floor[: self.k] = [_SCALE["Cd1"] if lab.startswith("drag at") else _SCALE[n] for n, lab in zip(self.names, self.z_labels)]
+        floor[: self.k] = [_SCALE[n] for n in self.names]
         return _FD_REL * np.maximum(np.abs(x), floor)
 
     def affected(self, j: int) -> np.ndarray:
@@ -356,13 +310,9 @@ class Unknowns:
         return aero, winds, (x[self.k + self.nw :] if self.fit_initial else None)
 
     def active_bounds(self, x: np.ndarray) -> list[str]:
-        """Plain names of the coefficient coordinates sitting on a bound at ``x``."""
-        out = []
-        for j in range(self.k):
-            for b, side in ((self.z_lo[j], "lower"), (self.z_hi[j], "upper")):
-                if np.isfinite(b) and abs(x[j] - b) <= 1e-9 * max(1.0, abs(b)):
-                    out.append(f"{self.z_labels[j]} at its {side} bound {b:.4g}")
-        return out
+        """The coefficients sitting on their bound (0) at ``x``."""
+        lo, _ = self.bounds()
+        return [n for j, n in enumerate(self.names) if np.isfinite(lo[j]) and x[j] <= lo[j] + 1e-9]
 
 
 # --------------------------------------------------------------------------------------------------
@@ -406,17 +356,15 @@ class Problem:
     """
 
     def __init__(self, tracks: Sequence[Track], n_logs: int, mode: str, params: Params, names: Sequence[str],
-                 wind: str | None, fit_initial: bool, options: SegmentOptions, alpha_ref: tuple[float, float],
-                 prior: Prior | None = None, use_airspeed: bool = False, fixed_wind: Sequence[Wind] | None = None,
-                 drag_bound: bool = False):
+                 wind: str | None, fit_initial: bool, options: SegmentOptions, prior: Prior | None = None,
+                 use_airspeed: bool = False, fixed_wind: Sequence[Wind] | None = None):
         self.mode = mode
         self.params = params
         self.options = options
         self.tracks = list(tracks)
         self.use_airspeed = use_airspeed
         winds = [params.wind] * n_logs if fixed_wind is None else list(fixed_wind)
-        self.unknowns = Unknowns(self.tracks, names, params.aero(mode), wind, fit_initial, winds, alpha_ref, use_airspeed,
-                                 drag_bound)
+        self.unknowns = Unknowns(self.tracks, names, params.aero(mode), wind, fit_initial, winds, use_airspeed)
         self.prior = prior
         sizes = np.array([tr.n for tr in self.tracks], dtype=int)
         self.row0 = np.concatenate([[0], np.cumsum(2 * sizes)]).astype(int)
@@ -587,7 +535,7 @@ class Problem:
         J *= self.weights[:, None]
         if self.prior is not None:
             Jp = np.zeros((unknowns.k, unknowns.n_params))
-            Jp[:, : unknowns.k] = unknowns.M / self.prior.width[:, None]
+            Jp[:, : unknowns.k] = np.diag(1.0 / self.prior.width)
             J = np.vstack([J, Jp])
         return J
 

@@ -9,8 +9,7 @@ Beyond the seed:
   included, exactly as the planner flies it after every switch; the model's altitude goes through
   the log's own Savitzky-Golay derivative, so the trim the seed's way needed is not (``from_switch``);
 * **bounds and a prior**: the coefficients keep their physical signs (box bounds: drag at zero alpha,
-  lift slope, induced drag and thrust >= 0; with ``drag_bound`` the drag >= 0 over all the angles of
-  attack flown), and a Gaussian prior centred on
+  lift slope, induced drag and thrust >= 0), and a Gaussian prior centred on
   the start set with stated widths (:data:`model.logs.fit_problem.PRIOR_FLOOR`,
   :data:`~model.logs.fit_problem.PRIOR_FRACTION`) holds what the logs do not determine. The fit is
   MAP in two stages: a bounded least-squares fit gives each residual block's noise level (its
@@ -71,7 +70,6 @@ __all__ = [
 
 _VEL = ("vx_m_s", "vh_m_s")
 _AIR = ("airspeed_m_s", "vh_m_s")
-_ALPHA_MARGIN = 0.02  # the drag bound covers the alpha flown plus this on each side [rad]
 _settled_w = settled_w  # the name the tests knew
 
 
@@ -260,7 +258,7 @@ class FitResult:
     prior : dict or None
         Name -> (centre, width) of the prior; None without one.
     bounds_active : list of str
-        Coefficients (or drag ends) that sit on a physical bound.
+        Coefficients that sit on their physical bound (0).
     identifiability : list of Direction
         Eigen-combinations of the logs' information, best determined first.
     correlated : list of (str, str, float)
@@ -489,22 +487,6 @@ def _airspeed_choice(logs: Sequence[FlightLog], use_airspeed: bool | None) -> bo
 # what the fit reports beside the coefficients
 
 
-def _alpha_range(tracks: Sequence[Track], n_logs: int, mode: str, params: Params, options: SegmentOptions,
-                 use_airspeed: bool, fit_initial: bool) -> tuple[float, float]:
-    """Angles of attack the start set flies on the tracks, widened by the margin [rad]."""
-    probe = Problem(tracks, n_logs, mode, params, (), None, fit_initial, options, (0.0, 1.0), None, use_airspeed)
-    alpha = np.concatenate([f.alpha_rad for f in probe.flown(probe.unknowns.x0())])
-    return _widened(float(np.nanmin(alpha)), float(np.nanmax(alpha)))
-
-
-def _widened(lo: float, hi: float) -> tuple[float, float]:
-    lo, hi = lo - _ALPHA_MARGIN, hi + _ALPHA_MARGIN
-    if hi - lo < 0.05:  # a span this narrow would make the drag coordinates ill-conditioned
-        mid = 0.5 * (lo + hi)
-        lo, hi = mid - 0.025, mid + 0.025
-    return lo, hi
-
-
 def _envelope(problem: Problem, x: np.ndarray) -> ModeEnvelope:
     """Alpha and airspeed as the fitted model flies the segments (at the samples), held pitches and throttles."""
     flown = problem.flown(x)
@@ -589,8 +571,7 @@ def _ekf_wind(problem: Problem, logs: Sequence[FlightLog]) -> dict[str, dict[str
 def _prediction_rmse(logs, seg_lists, mode, fitted: Params, winds: Sequence[Wind], options, use_airspeed) -> dict[str, dict[str, float]]:
     """RMS per log of the fitted set flown from each segment's first sample, nothing refitted."""
     tracks = build_tracks(logs, seg_lists, options, from_switch=True, fit_initial=False, use_airspeed=use_airspeed)
-    prob = Problem(tracks, len(logs), mode, fitted, (), None, False, options, (0.0, 1.0), None, use_airspeed,
-                   fixed_wind=winds)
+    prob = Problem(tracks, len(logs), mode, fitted, (), None, False, options, None, use_airspeed, fixed_wind=winds)
     _, rmse, _ = _errors(prob, prob.unknowns.x0(), [lg.name for lg in logs])
     return rmse
 
@@ -627,7 +608,7 @@ def evaluate(
     air = _airspeed_choice(logs, use_airspeed)
     wind_kind = None if air else _wind_kind(fit_wind)
     tracks = build_tracks(logs, seg_lists, options, from_switch, fit_initial, air)
-    prob = Problem(tracks, len(logs), mode, params, (), wind_kind, fit_initial, options, (0.0, 1.0), None, air)
+    prob = Problem(tracks, len(logs), mode, params, (), wind_kind, fit_initial, options, None, air)
     x, _, _, _ = _solve(prob, max_nfev)
     mae, rmse, bias = _errors(prob, x, [lg.name for lg in logs])
     _, winds, _ = prob.unknowns.unpack(x)
@@ -652,45 +633,30 @@ class _Settings:
     prior_scale: float
     use_airspeed: bool
     from_switch: bool
-    drag_bound: bool
 
 
 def _map_fit(tracks: list[Track], n_logs: int, params: Params, st: _Settings):
     """The two-stage fit: bounded least squares, noise weights from its residuals, then MAP with the prior.
 
-    Returns the final problem, x, success, message, evaluations, the noise weights and the alpha range
-    the drag bound covers. When the fitted set flies outside that range the bound is widened to it and
-    the fit repeated once.
+    Returns the final problem, x, success, message, evaluations and the noise weights of the blocks.
     """
-    ref = _alpha_range(tracks, n_logs, st.mode, params, st.options, st.use_airspeed, st.fit_initial)
+    plain = Problem(tracks, n_logs, st.mode, params, st.names, st.wind, st.fit_initial, st.options, None, st.use_airspeed)
+    x, ok, msg, nfev = _solve(plain, st.max_nfev)
+    weights = _noise_weights(plain, x)
+    if st.prior_scale <= 0:
+        return plain, x, ok, msg, nfev, weights
     aero0 = params.aero(st.mode)
-    nfev = 0
-    for _ in range(2):
-        plain = Problem(tracks, n_logs, st.mode, params, st.names, st.wind, st.fit_initial, st.options, ref, None,
-                        st.use_airspeed, drag_bound=st.drag_bound)
-        x1, ok, msg, n1 = _solve(plain, st.max_nfev)
-        nfev += n1
-        weights = _noise_weights(plain, x1)
-        prob, x = plain, x1
-        if st.prior_scale > 0:
-            prior = Prior(centre=np.array([getattr(aero0, n) for n in st.names], dtype=float),
-                          width=prior_widths(aero0, st.names, st.prior_scale))
-            prob = Problem(tracks, n_logs, st.mode, params, st.names, st.wind, st.fit_initial, st.options, ref, prior,
-                           st.use_airspeed, drag_bound=st.drag_bound)
-            prob.set_weights(weights)
-            x, ok, msg, n2 = _solve(prob, st.max_nfev)
-            nfev += n2
-        alpha = np.concatenate([f.alpha_rad for f in prob.flown(x)])
-        lo, hi = float(np.nanmin(alpha)), float(np.nanmax(alpha))
-        if not st.drag_bound or (lo >= ref[0] - 1e-6 and hi <= ref[1] + 1e-6):
-            break
-        ref = _widened(min(lo, ref[0] + _ALPHA_MARGIN), max(hi, ref[1] - _ALPHA_MARGIN))
-    return prob, x, ok, msg, nfev, weights, ref
+    prior = Prior(centre=np.array([getattr(aero0, n) for n in st.names], dtype=float),
+                  width=prior_widths(aero0, st.names, st.prior_scale))
+    prob = Problem(tracks, n_logs, st.mode, params, st.names, st.wind, st.fit_initial, st.options, prior, st.use_airspeed)
+    prob.set_weights(weights)
+    x, ok, msg, n2 = _solve(prob, st.max_nfev)  # from the start set, the prior's centre
+    return prob, x, ok, msg, nfev + n2, weights
 
 
 def _fit_one(logs: Sequence[FlightLog], seg_lists, params: Params, st: _Settings) -> FitResult:
     tracks = build_tracks(logs, seg_lists, st.options, st.from_switch, st.fit_initial, st.use_airspeed)
-    prob, x, ok, msg, nfev, weights, ref = _map_fit(tracks, len(logs), params, st)
+    prob, x, ok, msg, nfev, weights = _map_fit(tracks, len(logs), params, st)
     unknowns = prob.unknowns
     k, names = unknowns.k, st.names
     J = prob.jacobian(x)
@@ -700,8 +666,7 @@ def _fit_one(logs: Sequence[FlightLog], seg_lists, params: Params, st: _Settings
     P = J[n_res:].T @ J[n_res:] if prob.prior is not None else None
     cov_x = _sandwich_covariance(Jd, rd, prob.blocks(), P)
     se_x = np.sqrt(np.clip(np.diag(cov_x), 0.0, None))
-    M = unknowns.M
-    cov = M @ cov_x[:k, :k] @ M.T
+    cov = cov_x[:k, :k]
     with np.errstate(invalid="ignore", divide="ignore"):
         d = np.sqrt(np.diag(cov))
         corr = cov / np.outer(d, d)
@@ -717,12 +682,12 @@ def _fit_one(logs: Sequence[FlightLog], seg_lists, params: Params, st: _Settings
         msg = f"{msg}; simulations that did not complete: {'; '.join(bad)}"
     active = unknowns.active_bounds(x)
     if active:
-        msg += f"; on a physical bound: {', '.join(active)}"
+        msg += (f"; {', '.join(active)} at the lower bound (0): the logs push it below its physical sign, and its "
+                "standard error is not meaningful")
 
     # what the logs determine: their information on the coefficients, in noise units, nuisance marginalised
     Jw = (Jd / prob.weights[:, None]) * np.repeat(weights, [b - a for a, b in prob.blocks()])[:, None]
-    info_z = marginal_information(Jw.T @ Jw, k)
-    info_c = unknowns.M_inv.T @ info_z @ unknowns.M_inv
+    info_c = marginal_information(Jw.T @ Jw, k)
     widths = prior_widths(params.aero(st.mode), names, st.prior_scale if st.prior_scale > 0 else 1.0)
     dirs = directions(info_c, names, widths, estimate, with_prior=prob.prior is not None)
     pairs = correlated_pairs(info_c, names)
@@ -777,7 +742,6 @@ def fit(
     prior_scale: float = 1.0,
     from_switch: bool = True,
     use_airspeed: bool | None = None,
-    drag_bound: bool = False,
 ) -> FitResult:
     """Fit the ``mode`` coefficient set to the logs' segments of that mode (jointly over all logs).
 
@@ -816,11 +780,6 @@ def fit(
         with the fast mode settled (the previous method).
     use_airspeed : bool or None
         Fit against the airspeed column (None: when every log has one).
-    drag_bound : bool
-        Also keep the drag ``Cd1 + Cd2 alpha`` >= 0 over the whole range of angles of attack the logs
-        fly (by default only its value at zero alpha, ``Cd1``, is bounded; a log whose true set has
-        negative drag where it flies is then fitted without bias, and the physical checks flag it).
-
     Returns
     -------
     FitResult
@@ -843,8 +802,7 @@ def fit(
     options = SegmentOptions() if options is None else options
     air = _airspeed_choice(logs, use_airspeed)
     st = _Settings(mode=mode, names=tuple(names), wind=None if air else wind, fit_initial=fit_initial, options=options,
-                   max_nfev=int(max_nfev), prior_scale=float(prior_scale), use_airspeed=air, from_switch=bool(from_switch),
-                   drag_bound=bool(drag_bound))
+                   max_nfev=int(max_nfev), prior_scale=float(prior_scale), use_airspeed=air, from_switch=bool(from_switch))
     seg_lists = _mode_segments(logs, mode, options)
     result = _fit_one(logs, seg_lists, params, st)
     if air and wind:
@@ -895,7 +853,7 @@ def predict(
     seg_lists = _mode_segments(logs, mode, options)
     air = _airspeed_choice(logs, use_airspeed)
     tracks = build_tracks(logs, seg_lists, options, from_switch=True, fit_initial=False, use_airspeed=air)
-    prob = Problem(tracks, len(logs), mode, params, (), None, False, options, (0.0, 1.0), None, air)
+    prob = Problem(tracks, len(logs), mode, params, (), None, False, options, None, air)
     x = prob.unknowns.x0()
     r = prob.data_residuals(x)
     flown = prob.flown(x)
@@ -943,7 +901,7 @@ def simulate_segment(
     dt = float(np.median(np.diff(segment.t_s))) if segment.n_samples > 1 else 0.1
     tr = Track(segment=segment, log=0, dt_s=dt, airspeed_m_s=None, start="measured", v0_m_s=v0, air0_m_s=float("nan"),
                filtered=False)
-    prob = Problem([tr], 1, segment.mode, params, (), None, False, SegmentOptions(), (0.0, 1.0))
+    prob = Problem([tr], 1, segment.mode, params, (), None, False, SegmentOptions())
     f = prob.flown(prob.unknowns.x0())[0]
     return segment.t_s.copy(), f.vx_m_s, f.vh_m_s
 
