@@ -9,6 +9,7 @@ import sys
 
 from model.cli.options import CliError, add_params_options, params_from_args
 from model.logs import FlightLog, SegmentOptions, load_log, parse_mapping, parse_units
+from model.logs.identifiability import percent as _pct
 
 __all__ = ["register", "format_inspect", "format_fit"]
 
@@ -131,7 +132,7 @@ def _format_coefficients(result, start) -> list[str]:
             width = result.prior[n][1]
             ratio = result.stderr[n] / width if width > 0 else float("nan")
             who = "the logs" if ratio <= 0.3 else ("the prior" if ratio >= 0.8 else "logs and prior")
-            tail = f"{result.prior[n][1]:11.3g}  {who} ({100 * ratio:.2g} %)"
+            tail = f"{result.prior[n][1]:11.3g}  {who} ({_pct(ratio)})"
         else:
             tail = f"{'(none)':>11}"
         lines.append(f"  {n:<10} {result.coefficients[n]:+13.5g} {result.stderr[n]:10.3g} {getattr(start, n):+10.5g} {tail}")

@@ -228,12 +228,10 @@ class Prior:
 class Unknowns:
     """What the fit changes: the layout of the vector x, its start, bounds and steps, and what it means.
 
-    Layout of x: the coefficients in internal coordinates ``z`` (``names``; see below), then the wind
-    per log when ``wind`` (x, or x and h), then one initial speed per track when ``fit_initial``:
-    the horizontal speed just before the switch (ground speed, or airspeed on the airspeed channel)
-    for a 'switch' track, the body-x airspeed for a 'settled' one.
-
-    The coefficients are bounded to their physical signs (:data:`_NONNEGATIVE`).
+    Layout of x: the coefficients ``names`` (bounded to their physical signs, :data:`_NONNEGATIVE`),
+    then the wind per log when ``wind`` (x, or x and h), then one initial speed per track when
+    ``fit_initial``: the horizontal speed just before the switch (ground speed, or airspeed on the
+    airspeed channel) for a 'switch' track, the body-x airspeed for a 'settled' one.
     """
 
     def __init__(self, tracks: Sequence[Track], names: Sequence[str], base_aero: AeroCoefficients, wind: str | None,

@@ -23,7 +23,7 @@ from typing import Sequence
 import numpy as np
 
 __all__ = ["DETERMINED_RATIO", "PRIOR_RATIO", "CORRELATION_LIMIT", "Direction", "directions", "correlated_pairs",
-           "marginal_information"]
+           "marginal_information", "percent"]
 
 DETERMINED_RATIO = 0.3
 PRIOR_RATIO = 0.8
@@ -78,9 +78,10 @@ def marginal_information(A: np.ndarray, k: int) -> np.ndarray:
     return a - b @ np.linalg.pinv(d) @ b.T
 
 
-def _pct(ratio: float) -> str:
-    """A ratio as a percentage with two significant digits ("0.4 %", "12 %")."""
-    return f"{100 * ratio:.2g} %"
+def percent(ratio: float) -> str:
+    """A ratio as a percentage: two significant digits below 10 % ("0.42 %"), whole numbers above ("97 %")."""
+    pct = 100 * ratio
+    return f"{pct:.0f} %" if pct >= 10 else f"{pct:.2g} %"
 
 
 def _name(weights: dict[str, float], lead: str) -> tuple[str, str]:
@@ -148,14 +149,14 @@ def directions(info: np.ndarray, names: Sequence[str], widths: np.ndarray, estim
         shown = f"{what} ({formula})" if formula != what else what
         sd_txt = f"{sd:.2g}" if np.isfinite(sd) else "inf"
         if status == "determined":
-            tail = f"determined by the logs (to {_pct(post_ratio)} of the prior width)" if with_prior else \
+            tail = f"determined by the logs (to {percent(post_ratio)} of the prior width)" if with_prior else \
                 "determined by the logs"
         elif status == "prior":
             tail = (f"not determined by these logs: the prior holds it (the logs narrow it only to "
-                    f"{_pct(post_ratio)} of the prior width)") if with_prior else \
+                    f"{percent(post_ratio)} of the prior width)") if with_prior else \
                 "not determined by these logs (no prior holds it: it is free to wander)"
         else:
-            tail = f"partly determined (to {_pct(post_ratio)} of the prior width; logs and prior both count)" \
+            tail = f"partly determined (to {percent(post_ratio)} of the prior width; logs and prior both count)" \
                 if with_prior else "weakly determined by the logs"
         words = f"{shown} = {value:.4g} +- {sd_txt}: {tail}"
         out.append(Direction(weights=weights, value=value, stderr=float(sd), prior_stderr=float(prior_sd),
