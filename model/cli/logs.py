@@ -328,7 +328,8 @@ def register(sub) -> None:
                    help="with --wind, also fit a vertical wind per log (weakly identified: it trades off against the sink rate)")
     p.add_argument("--names", metavar="LIST", default=None, help="fit only these coefficients, e.g. Cd1,Cd2 (default all)")
     p.add_argument("--seed-initial", action="store_true",
-                   help="hold each segment's initial velocity at the mean of its first samples (the seed) instead of fitting it")
+                   help="hold each segment's initial velocity at the measurement instead of fitting it (the velocity just "
+                        "before its switch; with --trimmed-start the mean of its first samples, as the seed did)")
     p.add_argument("--no-cross", action="store_true", help="skip the per-log fits and the cross table")
     p.add_argument("--power", choices=("linear", "quadratic", "cubic"), default=None,
                    help="also fit this power model to the logs' voltage and current")

@@ -73,7 +73,8 @@ _NONNEGATIVE = ("Cd1", "CL2", "CdL", "F_N")
 #: :data:`PRIOR_FLOOR` (so a start value near 0 still lets the logs move it).
 PRIOR_FRACTION = 0.5
 PRIOR_FLOOR: dict[str, float] = {"Cd1": 0.02, "Cd2": 0.2, "CL1": 0.2, "CL2": 0.3, "CdL": 10.0, "F_N": 2.0}
-#: The velocity before a switch is the mean over this much of the stretch before it [s].
+#: The ground speed before a switch is its mean over this much of the stretch before it, the
+#: vertical speed the slope of a straight line through the altitude over twice as much [s].
 BEFORE_SWITCH_S = 0.5
 _FD_REL = 1e-4  # relative finite-difference step; the integrator's 1e-8 tolerance keeps its noise below 1e-4
 _INTEGRATOR = FastIntegrator(rtol=1e-8, atol=1e-8)

@@ -48,8 +48,7 @@ from model.flight.checks import Finding
 from model.flight.integrate import RunStatus
 from model.flight.params import Envelope, ModeEnvelope, Params, Wind, validate_params
 from model.flight.power import PowerModel, make_power_model
-from model.logs.fit_problem import (CLIMB_NAMES, GLIDE_NAMES, Prior, Problem, Track, build_tracks, prior_widths,
-                                    settled_w)
+from model.logs.fit_problem import CLIMB_NAMES, GLIDE_NAMES, Prior, Problem, Track, build_tracks, prior_widths
 from model.logs.flight_log import FlightLog, Segment, SegmentOptions
 from model.logs.identifiability import Direction, correlated_pairs, directions, marginal_information
 
@@ -70,7 +69,6 @@ __all__ = [
 
 _VEL = ("vx_m_s", "vh_m_s")
 _AIR = ("airspeed_m_s", "vh_m_s")
-_settled_w = settled_w  # the name the tests knew
 
 
 def _mode_names(mode: str) -> tuple[str, ...]:
