@@ -209,7 +209,7 @@ def test_cli_writes_the_envelope_and_refuses_a_set_failing_the_checks(tmp_path, 
     b, _ = _glide_log(tmp_path, "w16", -0.16, 42)
     paths = [str(tmp_path / "w05.csv"), str(tmp_path / "w16.csv")]
     out = tmp_path / "fitted.json"
-    monkeypatch.setattr(checks, "check_params", lambda params, *a, **k: [], raising=False)
+    monkeypatch.setattr(checks, "check_params", lambda params, *a, **k: [])
     assert main(["fit", *paths, "--mode", "glide", "--no-cross", "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "validity envelope" in text and "physical checks of the fitted glide set: pass" in text
@@ -218,7 +218,7 @@ def test_cli_writes_the_envelope_and_refuses_a_set_failing_the_checks(tmp_path, 
     assert env is not None and env.pitch_rad[0] < -0.1
 
     bad = checks.Finding("glide", "drag-negative", "drag coefficient below 0 above alpha 0.2 rad")
-    monkeypatch.setattr(checks, "check_params", lambda params, *a, **k: [bad], raising=False)
+    monkeypatch.setattr(checks, "check_params", lambda params, *a, **k: [bad])
     refused = tmp_path / "refused.json"
     assert main(["fit", *paths, "--mode", "glide", "--no-cross", "--out", str(refused)]) == 4
     captured = capsys.readouterr()
@@ -233,17 +233,16 @@ def test_cli_writes_the_envelope_and_refuses_a_set_failing_the_checks(tmp_path, 
 def test_findings_concern_the_fitted_mode_only(tmp_path, monkeypatch):
     a, _ = _glide_log(tmp_path, "f05", -0.05, 51)
     both = [checks.Finding("climb", "drag-negative", "the climb set"), checks.Finding("glide", "lift-slope-negative", "x")]
-    monkeypatch.setattr(checks, "check_params", lambda params, *a, **k: both, raising=False)
+    monkeypatch.setattr(checks, "check_params", lambda params, *a, **k: both)
     res = fit(a, "glide", START, cross=False)
-    assert res.checks_run and [f.code for f in res.findings] == ["lift-slope-negative"]
+    assert [f.code for f in res.findings] == ["lift-slope-negative"]
 
 
-@pytest.mark.skipif(not hasattr(checks, "check_params"), reason="model.flight.checks.check_params not there yet")
 def test_sets_fitted_to_physical_truth_pass_the_physical_checks(tmp_path):
     a, _ = _glide_log(tmp_path, "p05", -0.05, 61)
     b, _ = _glide_log(tmp_path, "p16", -0.16, 62)
     res = fit([a, b], "glide", START, cross=False)
-    assert res.checks_run and res.findings == [], [f.message for f in res.findings]
+    assert res.findings == [], [f.message for f in res.findings]
 
 
 def test_prior_scale_is_checked_and_zero_fits_without_a_prior(tmp_path):

@@ -44,6 +44,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
+from model.flight import checks
 from model.flight.checks import Finding
 from model.flight.integrate import RunStatus
 from model.flight.params import Envelope, ModeEnvelope, Params, Wind, validate_params
@@ -268,8 +269,6 @@ class FitResult:
         with nothing refitted (the measured velocity before the switch; the fitted wind in a wind fit).
     findings : list of Finding
         Physical checks of the fitted set (this mode's findings); empty when it passes.
-    checks_run : bool
-        False when :mod:`model.flight.checks` offers no ``check_params`` to run.
     segment_wind : dict
         Segment label -> (horizontal wind, its standard error) [m/s] from ground speed minus airspeed.
     ekf_wind : dict
@@ -305,7 +304,6 @@ class FitResult:
     envelope: ModeEnvelope | None = None
     prediction: dict[str, dict[str, float]] = field(default_factory=dict)
     findings: list[Finding] = field(default_factory=list)
-    checks_run: bool = False
     segment_wind: dict[str, tuple[float, float]] = field(default_factory=dict)
     ekf_wind: dict[str, dict[str, float]] = field(default_factory=dict)
 
@@ -348,7 +346,6 @@ class FitResult:
             "prediction_rmse": self.prediction,
             "envelope": None if env is None else {k: list(getattr(env, k)) for k in ("alpha_rad", "airspeed_m_s", "pitch_rad", "throttle")},
             "findings": [f.to_dict() for f in self.findings],
-            "checks_run": self.checks_run,
             "cross_table": self.cross_table.to_dict() if self.cross_table is not None else None,
             "segments": self.segments,
             "initial": {k: list(v) for k, v in self.initial.items()},
@@ -499,14 +496,9 @@ def _envelope(problem: Problem, x: np.ndarray) -> ModeEnvelope:
     return ModeEnvelope(alpha_rad=rng(alpha), airspeed_m_s=rng(air), pitch_rad=rng(pitch), throttle=rng(thr))
 
 
-def _physical_findings(params: Params, mode: str) -> tuple[list[Finding], bool]:
-    """The findings of :func:`model.flight.checks.check_params` on ``mode``'s set, and whether checks ran."""
-    from model.flight import checks
-
-    check = getattr(checks, "check_params", None)
-    if check is None:
-        return [], False
-    return [f for f in check(params) if f.mode == mode], True
+def _physical_findings(params: Params, mode: str) -> list[Finding]:
+    """The findings of :func:`model.flight.checks.check_params` on ``mode``'s set (the other set is the start's)."""
+    return [f for f in checks.check_params(params) if f.mode == mode]
 
 
 def _airspeed_wind(problem: Problem, logs: Sequence[FlightLog]) -> tuple[dict[str, tuple[float, float]], dict[str, Wind], dict[str, Wind]]:
@@ -704,7 +696,7 @@ def _fit_one(logs: Sequence[FlightLog], seg_lists, params: Params, st: _Settings
     env = _envelope(prob, x)
     old = params.envelope if params.envelope is not None else Envelope()
     fitted = dataclasses.replace(params.with_aero(st.mode, aero), envelope=dataclasses.replace(old, **{st.mode: env}))
-    findings, checks_run = _physical_findings(fitted, st.mode)
+    findings = _physical_findings(fitted, st.mode)
     pred_winds = winds if (st.wind and not st.use_airspeed) else [params.wind] * len(logs)
     prediction = _prediction_rmse(logs, seg_lists, st.mode, fitted, pred_winds, st.options, st.use_airspeed)
     iv = prob.initial_velocity(x)
@@ -721,7 +713,7 @@ def _fit_one(logs: Sequence[FlightLog], seg_lists, params: Params, st: _Settings
         cross_table=None, segments=[tr.segment.label for tr in prob.tracks], n_samples=int(n_res // 2),
         success=ok, message=msg, nfev=nfev, channels=_channels(st.use_airspeed), from_switch=st.from_switch,
         prior=prior_d, bounds_active=active, identifiability=dirs, correlated=pairs, envelope=env,
-        prediction=prediction, findings=findings, checks_run=checks_run, segment_wind=segment_wind,
+        prediction=prediction, findings=findings, segment_wind=segment_wind,
         ekf_wind=_ekf_wind(prob, logs),
     )
 
