@@ -153,9 +153,10 @@ def _stretch(log: FlightLog, seg: Segment, options: SegmentOptions) -> Segment:
 def _before_switch(log: FlightLog, i0: int, options: SegmentOptions) -> tuple[float, float, float] | None:
     """Ground speed, vertical speed and airspeed just before the switch at row ``i0`` (None: no usable stretch)."""
     d = log.data
-    climbing = d["throttle"].to_numpy()[:i0] > options.glide_throttle
-    edges = np.flatnonzero(np.diff(climbing.astype(np.int8))) + 1
-    p0 = int(edges[-1]) if edges.size else 0
+    full, skipped = log.split(dataclasses.replace(options, trim_s=0.0))
+    # the stretch that ends at the switch, cut by the throttle or by a flight-mode change
+    starts = [_index(log, s.t0_s) for s in list(full) + list(skipped) if _index(log, s.t1_s) == i0 - 1]
+    p0 = starts[0] if starts else 0
     if i0 - p0 < 3:
         return None
     dt = 1.0 / log.rate_hz
