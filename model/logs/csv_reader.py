@@ -25,11 +25,13 @@ from __future__ import annotations
 import io
 import os
 import re
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
+from model.flight.input_bounds import listing, shown
 from model.logs.flight_log import FlightLog, LogError
 from model.logs.resample import build_flight_log
 from model.logs.rows import Rows, check_column_gaps, check_time_gaps, check_values, drop_outside_common_span
@@ -140,9 +142,9 @@ def _read_table(label: str, text: str) -> _Table:
         raise LogError(f"{label}: empty file (no header, no data)") from None
     header = [str(c).strip() for c in df.columns]
     df.columns = header
-    dupes = sorted({h for h in header if header.count(h) > 1})
+    dupes = sorted(h for h, n in Counter(header).items() if n > 1)  # counted once each: 30,000 columns took 26 s
     if dupes:
-        raise LogError(f"{label}: column name(s) {', '.join(map(repr, dupes))} appear more than once in the header")
+        raise LogError(f"{label}: column name(s) {listing(dupes)} appear more than once in the header")
     line_of = np.arange(df.shape[0]) + n_lead + 2  # the header is line n_lead + 1
     return _Table(header, df, line_of)
 
@@ -152,8 +154,7 @@ def _sniff_sep(label: str, header_line: str) -> str:
     counts = {sep: header_line.count(sep) for sep in (",", ";", "\t")}
     sep = max(counts, key=counts.get)
     if counts[sep] == 0:
-        shown = header_line if len(header_line) <= 60 else header_line[:57] + "..."
-        raise LogError(f"{label}: does not look like CSV: no ',', ';' or tab in the header line {shown!r}")
+        raise LogError(f"{label}: does not look like CSV: no ',', ';' or tab in the header line {shown(header_line)}")
     return sep
 
 
@@ -194,11 +195,11 @@ def _parse_numbers(label: str, table: _Table, resolved: dict[str, Column], units
         if bad.any():
             first = int(np.flatnonzero(bad)[0])
             more = int(bad.sum()) - 1
-            raise LogError(f"{label}: column {col.source!r} {_row_ref(first, table.line_of)}: not a number: {s.iloc[first]!r}"
+            raise LogError(f"{label}: column {shown(col.source)} {_row_ref(first, table.line_of)}: not a number: {shown(s.iloc[first])}"
                            + (f" (and {more} more such cells)" if more else ""))
         if np.isinf(num).any():
             first = int(np.flatnonzero(np.isinf(num))[0])
-            raise LogError(f"{label}: column {col.source!r} {_row_ref(first, table.line_of)}: not a finite number: {s.iloc[first]!r}")
+            raise LogError(f"{label}: column {shown(col.source)} {_row_ref(first, table.line_of)}: not a finite number: {shown(s.iloc[first])}")
         factor = UNITS[FIELDS[k].kind][col.unit]
         values[k] = num * (factor if factor is not None else 1.0)
     return values, resolved
@@ -223,7 +224,7 @@ def _drop_untimed(rows: Rows) -> None:
     rows.drop(np.isnan(rows.time_s), "no time stamp")
     n = rows.time_s.size
     if n == 0:
-        raise LogError(f"{label}: no row has a time stamp in column {rows.source('time')!r}")
+        raise LogError(f"{label}: no row has a time stamp in column {shown(rows.source('time'))}")
     if n == 1:
         raise LogError(f"{label}: a single data row; a log needs a time series")
 
@@ -234,7 +235,7 @@ def _check_time_order(rows: Rows) -> None:
     dec = np.flatnonzero(np.diff(t) < 0)
     if dec.size:
         i = int(dec[0]) + 1
-        raise LogError(f"{rows.label}: column {rows.source('time')!r} {rows.ref(i)}: time decreases "
+        raise LogError(f"{rows.label}: column {shown(rows.source('time'))} {rows.ref(i)}: time decreases "
                        f"({t[i]:.6g} s after {t[i - 1]:.6g} s); sort the log or check the time column and unit")
 
 
@@ -261,8 +262,8 @@ def _merge_same_time(rows: Rows) -> None:
         if conflict.any():
             g, kcol = np.argwhere(conflict)[0]
             members = np.flatnonzero(group == g)
-            raise LogError(f"{rows.label}: column {rows.source('time')!r} {rows.ref(int(members[1]))}: time {t[members[0]]:.6g} s is "
-                           f"duplicated with different values in column {rows.source(keys[kcol])!r} "
+            raise LogError(f"{rows.label}: column {shown(rows.source('time'))} {rows.ref(int(members[1]))}: time {t[members[0]]:.6g} s is "
+                           f"duplicated with different values in column {shown(rows.source(keys[kcol]))} "
                            f"(rows {members[0] + 1} and {members[1] + 1})")
         merged = frame.groupby(group).first()
         rows.dropped["merged into a row with the same time stamp"] = int(same_t.sum())

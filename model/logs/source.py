@@ -15,6 +15,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
+from model.flight.input_bounds import read_bounded
 from model.logs.flight_log import LogError
 
 __all__ = ["source_label", "read_source_bytes", "source_path", "read_head"]
@@ -76,9 +77,14 @@ def read_source_bytes(source: str | os.PathLike | bytes | bytearray | memoryview
     path = Path(source)
     _check_size(label, _file_size(path, kind), max_bytes)
     try:
-        return label, path.read_bytes()
+        # st_size is 0 for devices and pipes (and a file may grow): the read itself stops at the limit
+        blob = read_bounded(path, max_bytes)
     except OSError as exc:
         raise LogError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    if len(blob) > max_bytes:
+        raise LogError(f"{label}: more than {max_bytes / 2**20:.1f} MB, the limit (max_bytes); "
+                       "cut the log to the flight of interest")
+    return label, blob
 
 
 @contextmanager
