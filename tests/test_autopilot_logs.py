@@ -258,12 +258,15 @@ def test_known_truth_glide_written_as_bin_is_fitted_as_its_csv(tmp_path):
     assert res.success, res.message
     z = {n: (res.coefficients[n] - getattr(aero, n)) / res.stderr[n] for n in res.names}
     assert all(abs(v) < 3.0 for v in z.values()), z
-    # the CSV with the same samples (GPS only at its fixes, as the .bin has it): the same coefficients
-    # within a tenth of a standard error (the formats round differently)
+    assert res.channels[0] == "airspeed_m_s"  # the .bin has an airspeed sensor: the fit uses it
+    # the CSV with the same samples (GPS only at its fixes, as the .bin has it, and no airspeed): the
+    # .bin fitted on the same channels gives the same coefficients within a tenth of a standard error
+    # (the formats round differently)
     (tmp_path / "glide.csv").write_text(csv_text(dataclasses.replace(spec, style="ardupilot")))
     from_csv = fit(load_log(tmp_path / "glide.csv"), "glide", start, cross=False)
+    res_gps = fit(log, "glide", start, cross=False, use_airspeed=False)
     for n in res.names:
-        assert abs(res.coefficients[n] - from_csv.coefficients[n]) < 0.1 * from_csv.stderr[n], n
+        assert abs(res_gps.coefficients[n] - from_csv.coefficients[n]) < 0.1 * from_csv.stderr[n], n
 
 
 # --------------------------------------------------------------------------------------------------

@@ -127,8 +127,11 @@ _ALIAS_LIST: list[tuple[str, str, str]] = [
     ("vbat", "voltage", "V"), ("battery_voltage", "voltage", "V"), ("volt", "voltage", "V"),
     ("current_A", "current", "A"), ("current", "current", "A"), ("BAT.Curr", "current", "A"),
     ("ibat", "current", "A"), ("battery_current", "current", "A"), ("curr", "current", "A"),
-    ("wind_n_m_s", "wind_n", "m/s"), ("wind_n", "wind_n", "m/s"), ("XKF2.VWN", "wind_n", "m/s"), ("NKF2.VWN", "wind_n", "m/s"),
-    ("wind_e_m_s", "wind_e", "m/s"), ("wind_e", "wind_e", "m/s"), ("XKF2.VWE", "wind_e", "m/s"), ("NKF2.VWE", "wind_e", "m/s"),
+    # the autopilot EKF's wind estimate: velocity of the air over the ground, north and east
+    ("wind_n_m_s", "wind_n", "m/s"), ("wind_n", "wind_n", "m/s"), ("wind_north", "wind_n", "m/s"),
+    ("XKF2.VWN", "wind_n", "m/s"), ("NKF2.VWN", "wind_n", "m/s"), ("windspeed_north", "wind_n", "m/s"),
+    ("wind_e_m_s", "wind_e", "m/s"), ("wind_e", "wind_e", "m/s"), ("wind_east", "wind_e", "m/s"),
+    ("XKF2.VWE", "wind_e", "m/s"), ("NKF2.VWE", "wind_e", "m/s"), ("windspeed_east", "wind_e", "m/s"),
     # ground-speed sources
     ("north_velocity_m_s", "vn", "m/s"), ("vn", "vn", "m/s"), ("vel_n", "vn", "m/s"), ("v_north", "vn", "m/s"),
     ("velocity_north", "vn", "m/s"), ("GPS.VelN", "vn", "m/s"), ("NKF1.VN", "vn", "m/s"),
@@ -168,7 +171,7 @@ comments). The canonical header, in SI units:
 | `throttle` | 0..1 | yes | throttle; 0 while gliding |
 | `airspeed_m_s` | m/s | no | airspeed |
 | `voltage_V`, `current_A` | V, A | no | battery voltage and current (power = V I) |
-| `wind_n_m_s`, `wind_e_m_s` | m/s | no | the autopilot's wind estimate (EKF), blowing towards north and east |
+| `wind_n_m_s`, `wind_e_m_s` | m/s | no | the autopilot EKF's wind, north and east (the air's velocity over the ground, "moving to"; ArduPilot `XKF2.VWN`, `XKF2.VWE`, PX4 `wind.windspeed_north`, `windspeed_east`), shown beside the fitted wind |
 
 Instead of the ground speed a log may give north/east velocities (`vn`, `ve`), north/east positions
 (`north`, `east`) or latitude/longitude (`lat`, `lon`); the ground speed is then derived.
