@@ -9,7 +9,7 @@ The canonical log (what ``sample_logs/`` and ``robird fit`` speak natively) is a
 Instead of ``ground_speed_m_s`` a log may carry north/east velocities (``vn``, ``ve``), north/east
 positions (``north``, ``east``) or latitude/longitude (``lat``, ``lon``); the horizontal ground speed
 is then derived. Real exports name and scale these differently; :data:`ALIASES` maps the common names
-(ArduPilot ``TimeUS``, ``GPS.Spd``, ``BARO.Alt``, ``ATT.Pitch``, ``CTUN.ThO``, ``BAT.Volt``, ...) to a
+(ArduPilot ``TimeUS``, ``GPS.Spd``, ``BARO.Alt``, ``ATT.Pitch``, ``CTUN.ThO`` [%], ``BAT.Volt``, ...) to a
 field and a unit, a header like ``Altitude [ft]`` or ``speed (km/h)`` gives its unit in brackets, and
 an explicit mapping (``columns={"time": "TimeUS"}``, ``units={"time": "us"}``) overrides both:
 :func:`resolve_columns` applies these rules to the column names of any reader.
@@ -117,7 +117,7 @@ _ALIAS_LIST: list[tuple[str, str, str]] = [
     ("pitch_rad", "pitch", "rad"), ("pitch", "pitch", "rad"), ("theta", "pitch", "rad"),
     ("pitch_deg", "pitch", "deg"), ("ATT.Pitch", "pitch", "deg"), ("att_pitch", "pitch", "deg"),
     # throttle
-    ("throttle", "throttle", "fraction"), ("thr", "throttle", "fraction"), ("CTUN.ThO", "throttle", "fraction"),
+    ("throttle", "throttle", "fraction"), ("thr", "throttle", "fraction"), ("CTUN.ThO", "throttle", "percent"),
     ("throttle_out", "throttle", "fraction"), ("throttle_pct", "throttle", "percent"),
     ("throttle_percent", "throttle", "percent"), ("thr_pct", "throttle", "percent"),
     # optional

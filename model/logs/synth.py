@@ -332,7 +332,7 @@ def generate(spec: LogSpec) -> tuple[pd.DataFrame, TrueFlight]:
         cols["GPS.Spd"] = np.round(gps_col, 3)
         cols["BARO.Alt"] = np.round(baro, 3)
         cols["ATT.Pitch"] = np.round(np.degrees(pitch), 3)
-        cols["CTUN.ThO"] = np.round(thr, 3)
+        cols["CTUN.ThO"] = np.round(thr * 100.0, 1)  # ArduPlane logs its scaled output throttle in percent
     else:
         cols["clock_ms"] = np.round(t * 1e3 + 4_210_000).astype(np.int64)
         kmh = gps_col * 3.6

@@ -120,7 +120,7 @@ def sensor_streams(spec: LogSpec, modes: Sequence[tuple[float, str]] = ((0.0, "F
     return SensorStreams(
         spec=spec, truth=truth, row_t_s=t,
         pitch_rad=np.radians(rows["ATT.Pitch"].to_numpy()), altitude_m=rows["BARO.Alt"].to_numpy(),
-        throttle=rows["CTUN.ThO"].to_numpy(),
+        throttle=rows["CTUN.ThO"].to_numpy() / 100.0,  # the ardupilot style logs percent, as ArduPlane does
         gps_t_s=t[fix], ground_speed_m_s=rows["GPS.Spd"].to_numpy()[fix],
         north_m=dist[fix] * math.cos(spec.heading_rad), east_m=dist[fix] * math.sin(spec.heading_rad),
         airspeed_m_s=np.maximum(air, 0.0), wind_n_m_s=wn, wind_e_m_s=we,
