@@ -14,7 +14,7 @@ baseline, ``robird plan`` on the default grid within twice the second.
 
 ``--importtime`` adds, for each ``robird`` command, the heaviest imports of one run by ``python -X
 importtime`` (cumulative microseconds). ``--reference`` times the reference planner (``solve_ivp``, the
-seed's method) per candidate on a 3 x 3 grid in this process and reports how many of its candidates
+seed's method) per candidate on a 7 x 5 sample of the surface's ranges in this process and reports how many of its candidates
 fit into the time of the whole 61 x 41 surface process, per candidate. ``--before DIR`` adds, for every
 ``robird`` command, the same command run as ``python -m model`` in another source tree (an export of an
 earlier commit, say ``git archive COMMIT | tar -x -C DIR``), timed in the same rounds.
@@ -95,15 +95,22 @@ def heaviest_imports(argv: list[str], top: int = 8) -> list[tuple[str, float]]:
     return sorted(rows, key=lambda r: -r[1])[:top]
 
 
-def reference_seconds_per_candidate() -> float:
-    """The reference planner's time per candidate on a 3 x 3 grid of the default scenario [s]."""
+def reference_seconds_per_candidate(n_pitch: int = 7, n_thrust: int = 5) -> float:
+    """The reference planner's time per candidate on the surface's own ranges, sampled coarsely [s].
+
+    The surface's 2501 candidates would take the reference minutes, so it plans a 7 x 5 grid over the
+    same pitch and throttle ranges (default scenario and preset): a sample of the same mix of
+    candidates (stalled, never high enough, feasible), not only the cheap ones at the edges.
+    """
     sys.path.insert(0, str(ROOT))
     from model.planning.planner import Grid, Scenario, plan
 
-    scenario = Scenario(grid=Grid(n_pitch=3, n_thrust=3))
+    full = Grid()
+    scenario = Scenario(grid=Grid(n_pitch=n_pitch, pitch_range_rad=full.pitch_range_rad, n_thrust=n_thrust,
+                                  thrust_range=full.thrust_range))
     t = time.perf_counter()
     plan(scenario, integrator="reference", refine=False, trajectories=False)
-    return (time.perf_counter() - t) / 9
+    return (time.perf_counter() - t) / (n_pitch * n_thrust)
 
 
 def main() -> int:
@@ -112,7 +119,7 @@ def main() -> int:
     ap.add_argument("--only", action="append", metavar="TEXT", help="time only the commands whose label contains TEXT "
                     "(repeatable; the baselines always run)")
     ap.add_argument("--importtime", action="store_true", help="also list the heaviest imports of each robird command")
-    ap.add_argument("--reference", action="store_true", help="also time the reference planner per candidate (~5 s)")
+    ap.add_argument("--reference", action="store_true", help="also time the reference planner per candidate (~20 s)")
     ap.add_argument("--before", metavar="DIR", type=Path, help="also time each robird command in this source tree")
     ap.add_argument("--json", action="store_true", help="print the medians as JSON")
     args = ap.parse_args()
