@@ -453,3 +453,38 @@ def test_sample_autopilot_logs_are_up_to_date_and_segment_as_their_csv(tmp_path)
             assert "airspeed_m_s" in log.data and "wind_n_m_s" in log.data
             assert [m.mode for m in log.modes] == [m for _, m in AUTOPILOT_SAMPLES[name]]
     assert "robird inspect sample_logs/synthetic_glide_wind.bin" in readme
+
+
+
+def test_concurrent_readers_leave_the_process_streams_as_they_were():
+    # Two tabs reading logs at once, interleaved the worst way: A redirects, B redirects, A restores,
+    # B restores. Unserialised, B would restore A's buffer and sys.stdout would stay on a dead one.
+    import io
+    import sys
+    import threading
+
+    from model.logs.source import captured_output
+
+    before = (sys.stdout, sys.stderr)
+    a_inside, a_done = threading.Event(), threading.Event()
+
+    def a() -> None:
+        with captured_output(io.StringIO()):
+            a_inside.set()
+            b_inside.wait(0.5)  # with the streams serialised B cannot get in while A is inside
+        a_done.set()
+
+    b_inside = threading.Event()
+
+    def b() -> None:
+        a_inside.wait(5)
+        with captured_output(io.StringIO()):
+            b_inside.set()
+            a_done.wait(5)  # leave after A, the order that breaks unserialised redirects
+
+    threads = [threading.Thread(target=a), threading.Thread(target=b)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert (sys.stdout, sys.stderr) == before

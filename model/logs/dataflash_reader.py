@@ -44,7 +44,7 @@ from model.logs.dataflash_filter import FilterResult, filter_dataflash
 from model.logs.detect import is_dataflash_binary, is_dataflash_text
 from model.logs.flight_log import FlightLog, LogError
 from model.logs.message_log import Progress, Series, Source, build_log, pick_sources, pwm_throttle
-from model.logs.source import source_path
+from model.logs.source import captured_output, source_path
 
 __all__ = ["read_dataflash", "SOURCES"]
 
@@ -350,8 +350,7 @@ class _Quiet:
 
     def __enter__(self) -> "_Quiet":
         self._stack = contextlib.ExitStack()
-        self._stack.enter_context(contextlib.redirect_stdout(self._buf))
-        self._stack.enter_context(contextlib.redirect_stderr(self._buf))
+        self._stack.enter_context(captured_output(self._buf))
         return self
 
     def __exit__(self, *exc) -> None:

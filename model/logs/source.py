@@ -9,8 +9,11 @@ the same: ``file not found``, ``is a directory``, ``cannot read``, and the size 
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import tempfile
+import threading
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
@@ -18,7 +21,7 @@ from typing import Iterator
 from model.flight.input_bounds import read_bounded
 from model.logs.flight_log import LogError
 
-__all__ = ["source_label", "read_source_bytes", "source_path", "read_head"]
+__all__ = ["source_label", "read_source_bytes", "source_path", "read_head", "captured_output"]
 
 
 def source_label(source: str | os.PathLike | bytes | bytearray | memoryview, name: str | None) -> str:
@@ -123,3 +126,19 @@ def read_head(source: str | os.PathLike | bytes | bytearray | memoryview, n: int
             return f.read(n)
     except (OSError, ValueError):
         return b""
+
+
+#: Redirecting sys.stdout/sys.stderr is process-wide: two threads (two dashboard tabs reading logs)
+#: nesting redirects would restore each other's buffers and leave sys.stdout pointing at a dead one.
+_STREAMS_LOCK = threading.Lock()
+
+
+@contextmanager
+def captured_output(buf: io.StringIO) -> Iterator[io.StringIO]:
+    """Python's stdout and stderr into ``buf`` while a third-party reader prints its complaints.
+
+    One thread at a time holds the streams (the others wait), so concurrent reads in one process stay
+    correct; what another thread prints meanwhile goes to ``buf`` too.
+    """
+    with _STREAMS_LOCK, contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
+        yield buf

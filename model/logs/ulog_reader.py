@@ -22,7 +22,6 @@ instance 0. Flight modes are ``vehicle_status.nav_state``, named as PX4 names th
 
 from __future__ import annotations
 
-import contextlib
 import io
 import os
 from typing import BinaryIO
@@ -32,7 +31,7 @@ import numpy as np
 from model.logs.detect import is_ulog
 from model.logs.flight_log import FlightLog, LogError
 from model.logs.message_log import Progress, Series, Source, build_log, pick_sources
-from model.logs.source import source_path
+from model.logs.source import captured_output, source_path
 
 __all__ = ["read_ulog", "SOURCES", "NAV_STATES"]
 
@@ -84,7 +83,7 @@ def read_ulog(source: str | os.PathLike | bytes, *, columns: dict[str, str], uni
         topics = sorted({s.message for group in SOURCES.values() for s in group}
                         | {c.split(".")[0] for c in columns.values()} | {"vehicle_status"})
         said = io.StringIO()
-        with open(path, "rb") as raw, contextlib.redirect_stdout(said):  # pyulog prints its warnings
+        with open(path, "rb") as raw, captured_output(said):  # pyulog prints its warnings
             counted = _Counting(raw, size, progress)
             try:
                 ulog = ULog(counted, message_name_filter_list=topics)
