@@ -9,7 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from model.flight.params import Params, Wind
-from model.planning.planner import CANDIDATE_STATUSES, Grid, Scenario, evaluate_candidates, plan
+from model.planning.planner import (CANDIDATE_STATUSES, Grid, PlanCancelled, Scenario, evaluate_candidates, plan,
+                                    refine_plan)
 
 SMALL = Grid(n_pitch=7, n_thrust=5)
 
@@ -188,3 +189,46 @@ def test_to_dict_has_the_issue_keys(default_plan):
 def test_bad_scenarios_are_named(scenario, name):
     with pytest.raises(ValueError, match=name):
         plan(scenario)
+
+
+# --------------------------------------------------------------------------------------------------
+# cooperative cancellation (should_stop)
+
+
+def _counting(limit):
+    """A should_stop that returns True from its ``limit``-th call on, counting every call."""
+    calls = []
+
+    def should_stop():
+        calls.append(1)
+        return len(calls) >= limit
+    return should_stop, calls
+
+
+def test_should_stop_never_true_changes_nothing(default_plan):
+    stop, calls = _counting(10**9)
+    r = plan(Scenario(), Params(), should_stop=stop)
+    assert len(calls) > 5, "asked between the batched integrator calls"
+    assert r.best.energy_J == default_plan.best.energy_J
+    assert r.refined.candidate.energy_J == default_plan.refined.candidate.energy_J
+
+
+@pytest.mark.parametrize("limit", [1, 3, 12])
+def test_should_stop_cancels_the_plan_between_integrator_calls(limit):
+    stop, calls = _counting(limit)
+    with pytest.raises(PlanCancelled):
+        plan(Scenario(), Params(), should_stop=stop)
+    assert len(calls) == limit, "stops at the first True, calls nothing more"
+
+
+def test_should_stop_cancels_the_refinement(default_plan):
+    r = plan(Scenario(), Params(), refine=False)
+    stop, calls = _counting(2)
+    with pytest.raises(PlanCancelled):
+        refine_plan(r, should_stop=stop)
+    assert refine_plan(r, should_stop=lambda: False).candidate.energy_J <= r.best.energy_J
+
+
+def test_should_stop_must_be_callable():
+    with pytest.raises(ValueError, match="should_stop"):
+        plan(Scenario(), Params(), should_stop=True)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -63,11 +64,54 @@ __all__ = [
     "Refinement",
     "PlanResult",
     "CANDIDATE_STATUSES",
+    "PlanCancelled",
     "plan",
     "refine_plan",
     "evaluate_candidates",
     "validate_scenario",
 ]
+
+# --------------------------------------------------------------------------------------------------
+# cooperative cancellation
+
+
+class PlanCancelled(RuntimeError):
+    """Raised by :func:`plan` and :func:`refine_plan` when their ``should_stop()`` returned True."""
+
+
+@dataclass(frozen=True)
+class _StopChecked:
+    """An integrator that asks ``should_stop()`` before each batched call (the planner's unit of work:
+    a few to tens of milliseconds each), so a caller can cancel or time-bound a plan between them."""
+
+    inner: Integrator
+    should_stop: Callable[[], bool]
+
+    @property
+    def name(self) -> str:
+        return self.inner.name
+
+    def _check(self) -> None:
+        if self.should_stop():
+            raise PlanCancelled("plan cancelled: should_stop() returned True")
+
+    def solve(self, *args, **kwargs) -> BatchSolution:
+        self._check()
+        return self.inner.solve(*args, **kwargs)
+
+    def arrive(self, *args, **kwargs) -> Arrival:
+        self._check()
+        return self.inner.arrive(*args, **kwargs)
+
+
+def _integrator(integrator: str | Integrator, should_stop: Callable[[], bool] | None) -> Integrator:
+    integ = get_integrator(integrator) if isinstance(integrator, str) else integrator
+    if should_stop is None:
+        return integ
+    if not callable(should_stop):
+        raise ValueError(f"should_stop: expected a function of no arguments or None, got {type(should_stop).__name__}")
+    return _StopChecked(integ, should_stop)
+
 
 # --------------------------------------------------------------------------------------------------
 # the engine: climb, search the switch time, glide
@@ -423,6 +467,7 @@ def plan(
     integrator: str | Integrator = "fast",
     refine: bool = True,
     trajectories: bool = True,
+    should_stop: Callable[[], bool] | None = None,
 ) -> PlanResult:
     """Plan the least-energy climb-glide path from A to B (seed chapter 4).
 
@@ -438,15 +483,23 @@ def plan(
         Also refine the best grid node to the continuous optimum.
     trajectories : bool
         Sample the flight of every ok candidate.
+    should_stop : callable, optional
+        Asked before every batched integrator call; when it returns True the plan stops there with
+        :class:`PlanCancelled` (a tab that closed, a time bound).
 
     Returns
     -------
     PlanResult
+
+    Raises
+    ------
+    PlanCancelled
+        ``should_stop()`` returned True.
     """
     t_start = time.perf_counter()
     scenario = validate_scenario(Scenario() if scenario is None else scenario)
     params = validate_params(Params() if params is None else params)
-    integ = get_integrator(integrator) if isinstance(integrator, str) else integrator
+    integ = _integrator(integrator, should_stop)
     (xa, ha), (xb, hb) = scenario.start_m, scenario.goal_m
     dx = xb - xa
     frame = _frame_of(scenario)
@@ -524,12 +577,13 @@ def plan(
 
 
 def refine_plan(result: PlanResult, power: str | None = None, cubic_a2_W: float | None = None,
-                integrator: str | Integrator = "fast") -> Refinement | None:
+                integrator: str | Integrator = "fast", should_stop: Callable[[], bool] | None = None) -> Refinement | None:
     """The continuous optimum of an existing climb-glide plan, under another power model if given.
 
     A candidate's switch time does not depend on the power model (energy = P(throttle) * t_switch), so
     the grid's best node under ``power`` comes from ``result`` without re-planning; only the zoom
     around it is new. None when the plan has no ok candidate or is not a climb-glide plan.
+    ``should_stop`` is asked as in :func:`plan` (:class:`PlanCancelled` when it returns True).
     """
     if result.kind != "climb-glide" or not any(c.ok for c in result.candidates):
         return None
@@ -539,7 +593,7 @@ def refine_plan(result: PlanResult, power: str | None = None, cubic_a2_W: float 
         cubic_a2_W=result.scenario.cubic_a2_W if cubic_a2_W is None else cubic_a2_W,
     )
     validate_scenario(scenario)
-    integ = get_integrator(integrator) if isinstance(integrator, str) else integrator
+    integ = _integrator(integrator, should_stop)
     pm = scenario.power_model()
     rescored = [dataclasses.replace(c, energy_J=float(pm.power_W(c.thrust) * c.t_switch_s)) for c in result.candidates if c.ok]
     best = min(rescored, key=lambda c: c.energy_J)
