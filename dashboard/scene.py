@@ -57,6 +57,11 @@ BEST_RGB = (255, 127, 14)
 SELECTED_RGB = (31, 119, 180)
 LOG_RGB = (44, 160, 44)
 _EMPTY = np.zeros((1, 2, 3), np.float32)  # a degenerate segment stands in for "nothing"
+#: Per-vertex colours from the start for every node that gets per-vertex colours later: three.js
+#: compiles a line material's shader for uniform *or* vertex colours, and a node created with a
+#: uniform colour that was compiled before its first per-vertex update kept drawing every path in
+#: plain white (light grey under the fog) for the life of the tab.
+_EMPTY_COLORS = np.zeros((1, 2, 3), np.uint8)
 
 
 def polyline_segments(x: np.ndarray, h: np.ndarray, y: float = 0.0) -> np.ndarray:
@@ -364,11 +369,11 @@ class SceneView:
         # (line segments rather than viser's shader grid: that one costs software WebGL ~20x its frame rate)
         self.grid = s.add_line_segments("/world/grid", _EMPTY, (205, 205, 205), thickness=1.0, thickness_units="screen")
         # every candidate path, the switch crosses and the guide lines: ONE node; the best and the chosen path
-        self.lines = s.add_line_segments("/plan/lines", _EMPTY, (0, 0, 0), thickness=1.6, thickness_units="screen",
+        self.lines = s.add_line_segments("/plan/lines", _EMPTY, _EMPTY_COLORS, thickness=1.6, thickness_units="screen",
                                          visible=False)
-        self.best = s.add_line_segments("/plan/best", _EMPTY, BEST_RGB, thickness=5.0, thickness_units="screen",
+        self.best = s.add_line_segments("/plan/best", _EMPTY, _EMPTY_COLORS, thickness=5.0, thickness_units="screen",
                                         visible=False)
-        self.chosen = s.add_line_segments("/plan/chosen", _EMPTY, SELECTED_RGB, thickness=3.5, thickness_units="screen",
+        self.chosen = s.add_line_segments("/plan/chosen", _EMPTY, _EMPTY_COLORS, thickness=3.5, thickness_units="screen",
                                           visible=False)
         self.guide_label = s.add_label("/plan/guide_best_glide_label", "best glide through B", visible=False,
                                        font_screen_scale=0.8, anchor="bottom-left")
