@@ -2,45 +2,87 @@
 
 ``DashboardApp`` owns the viser server (bound to 127.0.0.1 unless told otherwise). Each browser tab
 that connects gets a :class:`ClientApp`: its own controls (``client.gui``), its own scene
-(``client.scene``) and its own :class:`dashboard.session.Session`, so one tab's drags never move
-another's. This module is the one place where GUI callbacks are connected to session inputs; the
-callbacks only record inputs (planning happens on the session's worker), and the worker calls back
-into :meth:`ClientApp.render` / :meth:`ClientApp.render_details` to draw.
+(``client.scene``), camera and :class:`dashboard.session.Session`, so one tab's drags never move
+another's. This module is the one place where GUI callbacks are connected to session inputs.
+
+How a value gets in (:meth:`ClientApp._number`, :meth:`ClientApp._choice`):
+
+* the callback is ``async``: viser runs it on its event loop right after the message that changed
+  the control, so it reads *that* message's value (a plain callback runs later on a thread pool and
+  may read a newer or an older one: the "lost input" and "back-to-back uploads" of issue 14);
+* the value is checked on the server against :mod:`dashboard.limits` (the browser's own limits are
+  not a check: a raw websocket message bypasses them); a refused value is named in a notification and
+  in the warnings, and the control goes back to the value in use;
+* the session records it; planning happens on the session's worker, which calls back into
+  :meth:`ClientApp.render` / :meth:`ClientApp.render_details` to draw. Drawing never writes a value
+  into a control the user may be typing in: controls are set from the session only on explicit
+  events (a drag, loading a scenario, a reset, a new coefficient set).
+
+Every callback runs inside :meth:`ClientApp._guard`: an exception becomes a notification, never a
+silent server-log traceback.
 """
 
 from __future__ import annotations
 
+import asyncio
 import dataclasses
 import math
+import sys
 import threading
 import time
+import traceback
+from collections import deque
 from pathlib import Path
-from typing import Any, Sequence
-
+from typing import Any, Callable, Sequence
 
 from model.flight.params import Params, load_params
 from model.flight.presets import DEFAULT_PRESET, get_preset, preset_names
 
+from dashboard import downloads
 from dashboard import figures as F
+from dashboard.camera import CameraView
+from dashboard.limits import LIMITS, Limit
 from dashboard.panels import (
     NO_CANDIDATE,
     Panels,
     candidate_options,
+    format_badge,
     format_candidate,
+    format_cheapest,
+    format_legend,
     format_live_sensitivity,
     format_log,
+    format_mission,
     format_result,
+    format_study_table,
     format_warnings,
+    md_escape,
 )
+from dashboard.persist import STORAGE_KEY, scenario_from_json, scenario_json
 from dashboard.scene import SceneView, frame_camera, track_segments
-from dashboard.session import MAX_UPLOAD_BYTES, Frame, Inputs, Session, default_segment, load_log
+from dashboard.session import (
+    JOB_TIME_LIMIT_S,
+    MAX_LOGS,
+    MAX_UPLOAD_BYTES,
+    Frame,
+    Inputs,
+    PlanCache,
+    Session,
+    default_segment,
+    load_log,
+)
+from dashboard.studies import study_api, summarize
 
-__all__ = ["DashboardApp", "ClientApp", "DEFAULT_HOST", "DEFAULT_PORT", "default_log_path"]
+__all__ = ["DashboardApp", "ClientApp", "DEFAULT_HOST", "DEFAULT_PORT", "default_log_path", "PLOT_PANEL_WIDTH"]
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
+#: The plot panel's width [px]; the control panel is viser's "medium" (320 px). At 1280 px the scene
+#: keeps more than half the width; where it would not, the plot panel starts minimized.
+PLOT_PANEL_WIDTH = 300
 _ROOT = Path(__file__).resolve().parent.parent
 _NO_LOG = "(none)"
+_MAX_MESSAGE = 300
 
 
 def default_log_path() -> Path | None:
@@ -59,188 +101,415 @@ def _same(a: tuple, b: tuple | None) -> bool:
     return b is not None and len(a) == len(b) and all(x is y for x, y in zip(a, b))
 
 
+def _one_line(text: object, limit: int = _MAX_MESSAGE) -> str:
+    s = " ".join(str(text).split())
+    return s if len(s) <= limit else s[: limit - 1] + "…"
+
+
 class ClientApp:
-    """One browser tab: controls, scene, plots and session, wired together."""
+    """One browser tab: controls, scene, camera, plots and session, wired together."""
 
     def __init__(self, app: "DashboardApp", client: Any):
         self.app = app
         self.client = client
-        inputs = app.initial_inputs()
-        gui = client.gui
+        self._text_lock = threading.RLock()  # the worker's drawing against the GUI being built
+        self.panels: Panels | None = None
         self._fig_keys: dict[str, tuple] = {}
         self._shown: dict[str, Any] = {}
         self._last_error: str | None = None
+        self._toast = None
+        self._toast_lock = threading.Lock()
+        self.notices: deque[str] = deque(maxlen=3)  # refused inputs, shown in the warnings
         self._fly_stop = threading.Event()
         self._fly_thread: threading.Thread | None = None
+        self._upload_lock = threading.Lock()
+        self._sync_candidate = False
+        self._stored = ""  # the scenario last written to the browser's storage
         self.study = None
+        self.study_baseline = ""
         self.fits: dict[str, Any] = {}
         self._plots_built = False
+        inputs, restored = self._initial_inputs()
         with client.atomic():
-            self.panels = Panels(gui, inputs, list(app.coef_sets), MAX_UPLOAD_BYTES / 2**20)
             self.scene = SceneView(client.scene, inputs.start_m, inputs.goal_m)
-        self.session = Session(self, inputs=inputs, coef_sets=app.coef_sets, logs=dict(app.logs), start=False)
+        self.camera = CameraView(client, locked=True)
+        self.camera.set_locked(True, inputs.start_m, inputs.goal_m)
+        self.session = Session(self, inputs=inputs, coef_sets=app.coef_sets_for(inputs), logs=dict(app.logs),
+                               start=False, plan_cache=app.plan_cache)
+        # plan first: the worker draws the paths while the controls are built
+        self.session._worker.start()
+        with client.atomic():
+            panels = Panels(client.gui, inputs, list(self.session.coef_sets), MAX_UPLOAD_BYTES / 2**20, MAX_LOGS)
+            self._build_plot_panel(client.gui)
+        with self._text_lock:
+            self.panels = panels
+            if inputs.params != self.session.coef_sets.get(inputs.coef_set):
+                panels.recentre_coefficients(inputs.params, self.session.base_params(inputs))
+            if self.session.frame is not None:
+                self._draw_text(self.session.frame)
         self._wire()
-        if self.session.logs:
+        if restored:
+            self.notify("Scenario restored", "This browser's last scenario is back (Save > Reset to the defaults "
+                        "starts afresh).", color="blue")
+        if self.session.logs and inputs.log is None:
             first = next(iter(self.session.logs.values()))
             self.session.update(log=first.name, segment=default_segment(first))
-        self.session._worker.start()
+
+    def _initial_inputs(self) -> tuple[Inputs, bool]:
+        """The defaults, or the scenario this browser kept (localStorage) when it is still valid."""
+        base = self.app.initial_inputs()
+        try:
+            text = self.client.local_storage.get_item(STORAGE_KEY, timeout=1.0)
+        except Exception:  # no answer, storage blocked, or the tab left already
+            return base, False
+        if not text:
+            return base, False
+        try:
+            inputs, name, extra = scenario_from_json(text, base, self.app.coef_sets, source="stored scenario")
+        except Exception:
+            return base, False
+        if extra is not None:
+            self.app.extra_sets[name] = extra
+        self._stored = text
+        return inputs, True
 
     # ------------------------------------------------------------------------------------------
     # layout pieces that are not plain controls
 
-    def _build_plots(self, gui) -> None:
-        """The plot panel, docked left: one tab per figure of the seed's chapter 4."""
+    def _build_plot_panel(self, gui) -> None:
+        """The plot panel, docked left, with one tab per figure; the plots themselves follow the first
+        paths (plotly.js is ~4.7 MB), so the layout never moves once the tab is open."""
         self.plot_panel = gui.add_panel()
-        with self.plot_panel.add_tab("Velocity"):
-            self.fig_velocity = gui.add_plotly(F.make_velocity_figure(None), aspect=1.15)
-        with self.plot_panel.add_tab("Energy"):
-            self.fig_energy = gui.add_plotly(F.make_energy_time_figure(None), aspect=1.05)
-        with self.plot_panel.add_tab("Surface"):
-            self.surface_power = gui.add_dropdown("Surface power model", ["as planned", "linear", "quadratic", "cubic"],
-                                                  initial_value="as planned")
-            self.fig_surface = gui.add_plotly(F.make_surface_figure(None), aspect=1.05)
-        with self.plot_panel.add_tab("Thrust"):
-            self.fig_thrust = gui.add_plotly(F.empty_figure("Thrust study (figs 4.8-4.10)", "computed after each plan"),
-                                             aspect=2.0)
-        with self.plot_panel.add_tab("Study"):
-            self.study_note = gui.add_markdown("Run the sensitivity study in the control panel's *Sensitivity* tab.")
-            self.fig_tornado = gui.add_plotly(F.empty_figure("Sensitivity (Table 4.3)", "no study yet"), aspect=2.2)
-            self.fig_table = gui.add_plotly(F.empty_figure("Table 4.3", "no study yet", height=200), aspect=1.6)
+        self.plot_tabs: dict[str, Any] = {}
+        self._placeholders: dict[str, Any] = {}
+        for name in ("Velocity", "Energy", "Surface", "Thrust", "Study"):
+            tab = self.plot_panel.add_tab(name)
+            self.plot_tabs[name] = tab
+            with tab:
+                if name == "Surface":
+                    self.surface_power = gui.add_dropdown("Surface power model", ["as planned", "linear", "quadratic",
+                                                                                  "cubic"], initial_value="as planned")
+                if name == "Study":
+                    self.study_note = gui.add_markdown("Run the sensitivity study in the control panel's "
+                                                       "*Sensitivity* tab.")
+                self._placeholders[name] = gui.add_markdown("<small>The plot follows the first plan.</small>")
         self.plot_panel.dock_left()
-        self.plot_panel.set_width(440)
+        self.plot_panel.set_width(PLOT_PANEL_WIDTH)
+        self._layout_until = time.monotonic() + 15.0
+        self.client.camera.on_update(self._check_layout)
 
-        def surface_power(event) -> None:
-            if event.client is not None:
-                self.session.update(surface_power=lambda: None if self.surface_power.value == "as planned"
-                                    else self.surface_power.value)
+    def _check_layout(self, cam) -> None:
+        """Once the panels are docked: if the scene got less than half the window (a window narrower than
+        about 1240 px), minimize the plot panel (one click on its rail opens it again)."""
+        if self._layout_until is None or time.monotonic() > self._layout_until:
+            self._layout_until = None
+            return
+        try:
+            w = float(cam.image_width)
+        except Exception:
+            return
+        if 0 < w < PLOT_PANEL_WIDTH + 320:
+            self._layout_until = None
+            self.plot_panel.minimize()
 
-        self.surface_power.on_update(surface_power)
-
-    def frame_camera(self, start_m, goal_m) -> None:
-        """Point this tab's camera at A and B from the side (new tabs start there via ``initial_camera``)."""
-        pos, look = frame_camera(start_m, goal_m)
-        cam = self.client.camera
-        with self.client.atomic():
-            cam.look_at = tuple(look)
-            cam.position = tuple(pos)
+    def _build_plots(self) -> None:
+        gui = self.client.gui
+        with self.plot_tabs["Velocity"]:
+            self.fig_velocity = gui.add_plotly(F.make_velocity_figure(None), aspect=1.3)
+        with self.plot_tabs["Energy"]:
+            self.fig_energy = gui.add_plotly(F.make_energy_time_figure(None), aspect=1.1)
+        with self.plot_tabs["Surface"]:
+            self.fig_surface = gui.add_plotly(F.make_surface_figure(None), aspect=1.3)
+        with self.plot_tabs["Thrust"]:
+            self.fig_thrust = gui.add_plotly(F.empty_figure("Thrust study (figs 4.8-4.10)", "computed after each plan"),
+                                             aspect=2.6)
+        with self.plot_tabs["Study"]:
+            self.fig_tornado = gui.add_plotly(F.empty_figure("Sensitivity (Table 4.3)", "no study yet"), aspect=1.2)
+        for md in self._placeholders.values():
+            md.remove()
+        self._placeholders = {}
+        if self.study is not None:
+            self.fig_tornado.figure = F.make_tornado_study_figure(self.study)
 
     # ------------------------------------------------------------------------------------------
-    # wiring: every callback records an input (or starts a job); nothing plans here
+    # callbacks: checked on the server, recorded in the session, exceptions become notifications
+
+    def _guard(self, what: str, fn: Callable[[], Any]) -> Any:
+        try:
+            return fn()
+        except Exception as exc:
+            traceback.print_exc(file=sys.stderr)
+            self.notify(f"{what} failed", _one_line(f"{type(exc).__name__}: {exc}"))
+            return None
+
+    def _refuse(self, handle, message: str, value: Any) -> None:
+        """A refused value: said in a notification and the warnings; the control shows ``value`` again."""
+        self.notices.append(message)
+        try:
+            handle.value = value
+        except Exception:
+            pass
+        self.notify("Input refused", _one_line(message) + " It was not used.", color="red")
+        self._redraw_warnings()
+
+    def _number(self, handle, limit: Limit | Callable[[], Limit], apply: Callable[[float], Any] | None = None,
+                current: Callable[[], Any] | None = None) -> None:
+        """Wire a slider or number box: checked against ``limit``; beyond the control's range but inside
+        the hard bounds the range widens (the value is kept, never clamped), beyond those it is refused.
+        Without ``apply`` the value is only checked (a control read when a button is pressed); a refused
+        value goes back to ``current()``, by default the last one accepted."""
+        last = [handle.value]
+
+        def accept(v: float) -> None:
+            last[0] = v
+            if apply is not None:
+                apply(v)
+
+        async def cb(event) -> None:
+            if event.client is None:
+                return
+            raw = handle.value  # this message's value: nothing else ran on the loop since it arrived
+            self._guard(f"{handle.label}", lambda: self._take_number(handle, limit() if callable(limit) else limit,
+                                                                     raw, accept, current or (lambda: last[0])))
+
+        handle.on_update(cb)
+
+    def _take_number(self, handle, lim: Limit, raw: Any, apply, current) -> None:
+        try:
+            v = lim.check(raw)
+        except ValueError as exc:
+            self._refuse(handle, str(exc), current())
+            return
+        lo, hi = getattr(handle, "min", None), getattr(handle, "max", None)
+        if (lo is not None and v < lo) or (hi is not None and v > hi):
+            if lo is not None and v < lo:
+                handle.min = v
+            if hi is not None and v > hi:
+                handle.max = v
+            self.notify("Range widened", f"{lim.label}: {v:g} is beyond the slider's {lo:g} .. {hi:g}; the value is "
+                        "kept and the slider stretched to show it.", color="yellow")
+        apply(v)
+
+    def _choice(self, handle, apply: Callable[[Any], Any], current: Callable[[], Any]) -> None:
+        """Wire a dropdown or checkbox: a dropdown's value must be one of its options."""
+
+        async def cb(event) -> None:
+            if event.client is None:
+                return
+            value = handle.value
+            options = getattr(handle, "options", None)
+            if options is not None and value not in options:
+                self._refuse(handle, f"{handle.label}: {str(value)[:60]!r} is not one of its options", current())
+                return
+            self._guard(f"{handle.label}", lambda: apply(value))
+
+        handle.on_update(cb)
+
+    def _click(self, handle, fn: Callable[[], Any]) -> None:
+        handle.on_click(lambda _: self._guard(handle.label, fn))
 
     def _wire(self) -> None:
         p, s = self.panels, self.session
+        L = LIMITS
 
-        def user(fn):
-            """Only changes made in the browser count (assignments from Python fire on_update too).
+        def point(which: str, axis: int):
+            def apply(v: float) -> None:
+                def fn(i: Inputs) -> Inputs:
+                    pt = list(getattr(i, f"{which}_m"))
+                    pt[axis] = float(v)
+                    return dataclasses.replace(i, **{f"{which}_m": (pt[0], pt[1])})
+                s.modify(fn)
+                latest = s.inputs
+                self.scene.set_handles(latest.start_m, latest.goal_m)
+                self.camera.follow(latest.start_m, latest.goal_m)
+            return apply
 
-            Callbacks hand the session functions that read the handles (``lambda: h.value``): it calls
-            them under its lock, so callbacks that run out of order still leave the newest value.
-            """
-            def cb(event):
-                if event.client is None:
-                    return
-                fn(event)
-            return cb
-
-        def typed_points(_):
-            s.update(start_m=lambda: (float(p.start_x.value), float(p.start_h.value)),
-                     goal_m=lambda: (float(p.goal_x.value), float(p.goal_h.value)))
-            latest = s.inputs
-            self.scene.set_handles(latest.start_m, latest.goal_m)
-
-        for h in (p.start_x, p.start_h, p.goal_x, p.goal_h):
-            h.on_update(user(typed_points))
+        for h, key, which, axis in ((p.start_x, "start_x", "start", 0), (p.start_h, "start_h", "start", 1),
+                                    (p.goal_x, "goal_x", "goal", 0), (p.goal_h, "goal_h", "goal", 1)):
+            self._number(h, L[key], point(which, axis), lambda w=which, a=axis: getattr(s.inputs, f"{w}_m")[a])
 
         def dragged(which: str):
             node = self.scene.start if which == "start" else self.scene.goal
 
             def cb(event):
-                # read the handle inside the session lock: out-of-order callbacks still end on the newest pose
-                s.modify(lambda i: dataclasses.replace(i, **{f"{which}_m": (round(float(node.position[0]), 3),
-                                                                            round(max(float(node.position[2]), 0.0), 3))}))
+                def pose(i: Inputs) -> Inputs:
+                    # read the handle inside the session lock: out-of-order callbacks still end on the newest
+                    # pose; on the number boxes' step (0.1 m), so the boxes show exactly the planned point
+                    lx, lh = L[f"{which}_x"], L[f"{which}_h"]
+                    x = min(max(round(round(float(node.position[0]) / lx.step) * lx.step, 6), lx.lo), lx.hi)
+                    h = min(max(round(round(float(node.position[2]) / lh.step) * lh.step, 6), lh.lo), lh.hi)
+                    return dataclasses.replace(i, **{f"{which}_m": (x, h)})
+
+                def take():
+                    s.modify(pose)
+                    latest = s.inputs
+                    p.set_points(latest.start_m, latest.goal_m)  # a drag: nobody types in the boxes meanwhile
+                    if getattr(event, "phase", None) == "end":
+                        self.camera.follow(latest.start_m, latest.goal_m)
+                self._guard("Drag", take)
             return cb
 
         self.scene.start.on_update(dragged("start"))
         self.scene.goal.on_update(dragged("goal"))
-        p.frame_view.on_click(lambda _: self.frame_camera(s.inputs.start_m, s.inputs.goal_m))
+        self._click(p.frame_view, lambda: self.camera.frame(s.inputs.start_m, s.inputs.goal_m))
+        self._choice(p.orbit, lambda v: self.camera.set_locked(not bool(v), s.inputs.start_m, s.inputs.goal_m),
+                     lambda: not self.camera.locked)
 
-        def power(_):
-            s.update(power=lambda: p.power.value)
-            p.cubic_a2.disabled = s.inputs.power != "cubic"
+        def power(v):
+            s.update(power=v)
+            p.cubic_a2.disabled = v != "cubic"
 
-        p.power.on_update(user(power))
-        p.cubic_a2.on_update(user(lambda _: s.update(cubic_a2_W=lambda: float(p.cubic_a2.value))))
-        p.speed.on_update(user(lambda _: s.update(airspeed_m_s=lambda: float(p.speed.value))))
-        p.tol.on_update(user(lambda _: s.update(tol_m=lambda: float(p.tol.value))))
-        p.n_pitch.on_update(user(lambda _: s.update(n_pitch=lambda: int(p.n_pitch.value))))
-        p.n_thrust.on_update(user(lambda _: s.update(n_thrust=lambda: int(p.n_thrust.value))))
-        p.show_all.on_update(user(lambda _: s.update(show_all=lambda: bool(p.show_all.value))))
+        self._choice(p.power, power, lambda: s.inputs.power)
+        self._number(p.cubic_a2, L["cubic_a2_W"], lambda v: s.update(cubic_a2_W=v), lambda: s.inputs.cubic_a2_W)
+        self._number(p.speed, L["airspeed_m_s"], lambda v: s.update(airspeed_m_s=v), lambda: s.inputs.airspeed_m_s)
+        self._number(p.tol, L["tol_m"], lambda v: s.update(tol_m=v), lambda: s.inputs.tol_m)
+        self._number(p.n_pitch, L["n_pitch"], lambda v: s.update(n_pitch=int(v)), lambda: s.inputs.n_pitch)
+        self._number(p.n_thrust, L["n_thrust"], lambda v: s.update(n_thrust=int(v)), lambda: s.inputs.n_thrust)
+        self._choice(p.show_all, lambda v: s.update(show_all=bool(v)), lambda: s.inputs.show_all)
 
-        def chosen(_):
-            label = p.cand.value
+        def chosen(label):
             where = self._shown.get("cand_where", {})
             s.update(selected=where.get(label) if label != NO_CANDIDATE else None)
 
-        p.cand.on_update(user(chosen))
-        p.pick.on_click(lambda _: s.update(selected=(float(p.pick_pitch.value), float(p.pick_thrust.value))))
+        self._choice(p.cand, chosen, lambda: p.cand.value)
+        self._number(p.pick_pitch, L["pick_pitch"])
+        self._number(p.pick_thrust, L["pick_thrust"])
+
+        def pick():
+            self._sync_candidate = True
+            s.update(selected=(L["pick_pitch"].check(p.pick_pitch.value), L["pick_thrust"].check(p.pick_thrust.value)))
+
+        self._click(p.pick, pick)
 
         for mode, ctl in p.coef.items():
             for name, slider in ctl.sliders.items():
-                slider.on_update(user(lambda e, m=mode, n=name, h=slider: s.set_coefficient(m, n, lambda: float(h.value))))
+                def apply(v, m=mode, n=name):
+                    s.set_coefficient(m, n, v)
+                    if v < p.coef_limits[(m, n)].lo or v > p.coef_limits[(m, n)].hi:
+                        p.coef_limits[(m, n)] = p.coef_limits[(m, n)].widened(v)
+                    p.label_coefficient(m, n, v)
 
-            def reset(_, m=mode):
+                self._number(slider, lambda m=mode, n=name: p.coef_limits[(m, n)], apply,
+                             lambda m=mode, n=name: getattr(s.inputs.params.aero(m), n))
+
+            def reset(m=mode):
                 s.reset_mode(m)
-                p.set_coefficients(s.inputs.params)
+                p.recentre_coefficients(s.inputs.params, s.base_params())
 
-            ctl.reset.on_click(reset)
+            self._click(ctl.reset, reset)
 
-        def coef_set(_):
-            name = p.coef_set.value
-            if name in s.coef_sets:
-                s.use_coefficient_set(name)
-                p.recentre_coefficients(s.inputs.params)
+        def coef_set(name):
+            if name not in s.coef_sets:
+                raise ValueError(f"unknown coefficient set {name!r}")
+            s.use_coefficient_set(name)
+            p.recentre_coefficients(s.inputs.params, s.base_params())
 
-        p.coef_set.on_update(user(coef_set))
-        for h, field in ((p.mass, "mass_kg"), (p.area, "area_m2"), (p.rho, "rho_kg_m3")):
-            h.on_update(user(lambda e, f=field, h=h: s.set_airframe(f, lambda: float(h.value))))
-        p.wind_x.on_update(user(lambda e: s.set_wind(x_m_s=lambda: float(p.wind_x.value))))
-        p.wind_h.on_update(user(lambda e: s.set_wind(h_m_s=lambda: float(p.wind_h.value))))
+        self._choice(p.coef_set, coef_set, lambda: s.inputs.coef_set)
+        for h, field, key in ((p.mass, "mass_kg", "mass_kg"), (p.area, "area_m2", "area_m2"),
+                              (p.rho, "rho_kg_m3", "rho_kg_m3")):
+            self._number(h, L[key], lambda v, f=field: s.set_airframe(f, v),
+                         lambda f=field: getattr(s.inputs.params.airframe, f))
+        self._number(p.wind_x, L["wind_x"], lambda v: s.set_wind(x_m_s=v), lambda: s.inputs.params.wind.x_m_s)
+        self._number(p.wind_h, L["wind_h"], lambda v: s.set_wind(h_m_s=v), lambda: s.inputs.params.wind.h_m_s)
 
-        def reset_airframe(_):
+        def reset_airframe():
             s.reset_airframe()
             p.set_airframe(s.inputs.params)
 
-        p.reset_airframe.on_click(reset_airframe)
+        self._click(p.reset_airframe, reset_airframe)
 
-        p.study_run.on_click(lambda _: self.run_study())
-        p.upload.on_upload(lambda e: self.upload(e.target.value.name, e.target.value.content))
+        self._number(p.study_pct, L["study_pct"])
+        self._choice(p.study_set, lambda v: None, lambda: p.study_set.options[0])
+        self._click(p.study_run, self.run_study)
+        self._upload(p.upload, self.upload)
 
-        def log_pick(_):
-            name = p.log_pick.value
+        def log_pick(name):
+            if name != _NO_LOG and name not in s.logs:
+                raise ValueError(f"no log {name!r} in this tab")
             s.update(log=None if name == _NO_LOG else name, segment=0)
 
-        p.log_pick.on_update(user(log_pick))
+        self._choice(p.log_pick, log_pick, lambda: s.inputs.log or _NO_LOG)
 
-        def segment(_):
-            label = p.segment.value
-            idx = self._shown.get("segment_labels", []).index(label) if label in self._shown.get("segment_labels", []) else 0
-            s.update(segment=idx)
+        def segment(label):
+            labels = self._shown.get("segment_labels", [])
+            s.update(segment=labels.index(label) if label in labels else 0)
 
-        p.segment.on_update(user(segment))
-        p.fit.on_click(lambda _: self.run_fit())
-        p.play.on_click(lambda _: self.toggle_fly())
-        p.fly_t.on_update(user(lambda _: self._place_robird()))
-        p.robird_scale.on_update(user(lambda _: self._place_robird()))
+        self._choice(p.segment, segment, lambda: p.segment.value)
+        self._choice(p.show_track, lambda v: self._show_logs(self.session.frame) if self.session.frame else None,
+                     lambda: True)
+        self._choice(p.fit_wind, lambda v: None, lambda: False)
+        self._click(p.fit, self.run_fit)
+        self._click(p.play, self.toggle_fly)
+        self._number(p.fly_t, L["fly_t"], lambda v: self._place_robird())
+        self._number(p.robird_scale, L["robird_scale"], lambda v: self._place_robird())
+
+        def surface_power(v):
+            s.update(surface_power=None if v == "as planned" else v)
+
+        self._choice(self.surface_power, surface_power, lambda: s.inputs.surface_power or "as planned")
+
+        # save, load, downloads
+        self._click(p.save_scenario, lambda: self.download(("robird-scenario.json",
+                                                            scenario_json(s.inputs).encode("utf-8"))))
+        self._upload(p.load_scenario, self.load_scenario)
+        self._click(p.reset_scenario, self.reset_scenario)
+        self._click(p.dl_plan_json, lambda: self.download(downloads.plan_json(self._result(), s.inputs.coef_set)))
+        self._click(p.dl_plan_csv, lambda: self.download(downloads.path_csv(self._result())))
+        self._click(p.dl_params, lambda: self.download(downloads.params_file(s.inputs.params, s.inputs.coef_set)))
+        self._click(p.dl_study_csv, lambda: self.download(downloads.study_csv(self.study)))
+        self._click(p.dl_study_html, lambda: self.download(downloads.study_html(self.study, self.study_baseline)))
+
+    def _upload(self, handle, take: Callable[[str, bytes], None]) -> None:
+        """Wire an upload button: this upload's file is read at once (the next one replaces the handle's
+        value), then checked off the event loop, one upload at a time."""
+
+        async def cb(event) -> None:
+            if event.client is None:
+                return
+            f = handle.value
+            name, content = str(getattr(f, "name", "upload")), bytes(getattr(f, "content", b""))
+
+            def work() -> None:
+                with self._upload_lock:
+                    self._guard(f"Upload of {name[:60]}", lambda: take(name, content))
+
+            await asyncio.get_running_loop().run_in_executor(None, work)
+
+        handle.on_upload(cb)
+
+    def _result(self):
+        f = self.session.frame
+        return None if f is None else f.result
+
+    def download(self, file: tuple[str, bytes]) -> None:
+        name, content = file
+        self.client.send_file_download(name, content, save_immediately=True)
+        if self.panels is not None:
+            self.panels.save_md.content = f"Sent **{md_escape(name)}** ({len(content) / 1024:.1f} KB)."
 
     # ------------------------------------------------------------------------------------------
     # drawing (called by the session's worker)
 
     def notify(self, title: str, body: str, color: str = "red") -> None:
-        self.client.add_notification(title, body, color=color, auto_close_seconds=10.0, with_close_button=True)
+        """One notification at a time per tab (a new one replaces the last, so they never pile up over the
+        scene); red ones stay 10 s, others 5 s."""
+        with self._toast_lock:
+            old, self._toast = self._toast, None
+            if old is not None:
+                try:
+                    old.remove()
+                except Exception:
+                    pass
+            try:
+                self._toast = self.client.add_notification(_one_line(title, 80), _one_line(body), color=color,
+                                                           auto_close_seconds=10.0 if color == "red" else 5.0,
+                                                           with_close_button=True)
+            except Exception:  # the tab is gone
+                pass
 
     def render(self, frame: Frame) -> None:
         """Scene and result panel: what must follow a slider at once."""
-        p, r = self.panels, frame.result
+        r = frame.result
         with self.client.atomic():
             if r is not self._shown.get("result") or frame.inputs.show_all != self._shown.get("show_all"):
                 self.scene.show_plan(r, show_candidates=frame.inputs.show_all)
@@ -249,13 +518,35 @@ class ClientApp:
             if frame.selected is not self._shown.get("selected") or frame.new_plan:
                 self.scene.show_selected(frame.selected)
                 self._shown["selected"] = frame.selected
-            p.result_md.content = format_result(frame)
-            p.warnings_md.content = format_warnings(frame)
-            latest = self.session.inputs  # controls follow the newest inputs, not this frame's snapshot
-            p.set_points(latest.start_m, latest.goal_m)
+            with self._text_lock:
+                if self.panels is not None:
+                    self._draw_text(frame)
         if frame.error and frame.error != self._last_error:
             self.notify("Invalid input", frame.error)
         self._last_error = frame.error
+
+    def _draw_text(self, frame: Frame) -> None:
+        p, r = self.panels, frame.result
+        p.set_text(p.badge, format_badge(r))
+        p.set_text(p.result_md, format_result(frame))
+        key = None if r is None else (id(r), id(r.refined))
+        if key != self._shown.get("mission"):
+            self._shown["mission"] = key
+            try:
+                row = summarize(r)
+            except Exception:  # a summary is a nicety; the plan is on screen already
+                row = None
+            p.set_text(p.mission_md, format_mission(row, study_api("DEFAULT_BATTERY_WH") if row is not None else None))
+        p.set_text(p.warnings_md, format_warnings(frame, self.notices))
+        if r is not self._shown.get("legend"):
+            self._shown["legend"] = r
+            e = [c.energy_J for c in r.candidates if c.ok] if r is not None else []
+            p.set_text(p.legend, format_legend((min(e), max(e)) if e else None))
+
+    def _redraw_warnings(self) -> None:
+        with self._text_lock:
+            if self.panels is not None:
+                self.panels.set_text(self.panels.warnings_md, format_warnings(self.session.frame, self.notices))
 
     def render_details(self, frame: Frame) -> None:
         """Plots, lists, the log overlay, the live sensitivity and the Robird: the settled state.
@@ -264,24 +555,26 @@ class ClientApp:
         after the scene, so the paths are never held up by them; a newer input stops the rest.
         """
         p, r, s = self.panels, frame.result, self.session
+        if p is None:
+            return
         if not self._plots_built:
-            # after the first paths are on screen: plotly.js (~4.7 MB) goes to the tab with the first plot
-            self._build_plots(self.client.gui)
+            self._build_plots()  # plotly.js goes to the tab with the first plot, after the first paths
             self._plots_built = True
         opts, where = candidate_options(r)
         self._shown["cand_where"] = where
         with self.client.atomic():
-            chosen = NO_CANDIDATE
-            if frame.inputs.selected is not None and frame.selected is not None:
-                chosen = next((k for k, v in where.items() if v == (frame.selected.pitch_rad, frame.selected.thrust)),
-                              NO_CANDIDATE)
-            p.set_options(p.cand, opts, chosen)
+            p.set_options(p.cand, opts)
+            if self._sync_candidate and frame.selected is not None:  # "Inspect nearest" picked it
+                self._sync_candidate = False
+                p.set_value(p.cand, next((k for k, v in where.items()
+                                          if v == (frame.selected.pitch_rad, frame.selected.thrust)), NO_CANDIDATE))
             p.set_text(p.cand_md, format_candidate(r, frame.selected))
+            p.set_text(p.cheapest_md, format_cheapest(r))
             p.set_text(p.live_md, format_live_sensitivity(frame, frame.inputs.coef_set, s.base_params(frame.inputs)))
-            latest = s.inputs  # a choice made while this frame was drawn must not flip back
-            p.set_options(p.coef_set, list(s.coef_sets), latest.coef_set)
+            p.set_options(p.coef_set, list(s.coef_sets))
             self._show_logs(frame)
             self._place_robird(frame)
+        self._store(frame.inputs)
         sp = frame.inputs.surface_power
         jobs = [
             ("velocity", (r, frame.selected, frame.overlay),
@@ -302,10 +595,25 @@ class ClientApp:
             if name == "surface":
                 self._shown["surface_power"] = sp
 
-    def _show_logs(self, frame: Frame) -> None:
+    def _store(self, inputs: Inputs) -> None:
+        """Keep the settled scenario in this browser's storage (a reload brings it back)."""
+        text = scenario_json(inputs)
+        if text != self._stored:
+            self._stored = text
+            try:
+                self.client.local_storage.set_item(STORAGE_KEY, text)
+            except Exception:
+                pass
+
+    def _show_logs(self, frame: Frame | None) -> None:
         p, s = self.panels, self.session
+        if frame is None or p is None:
+            return
         names = [_NO_LOG] + list(s.logs)
-        p.set_options(p.log_pick, names, s.inputs.log or _NO_LOG)
+        # the dropdown follows the session only when the session's log changed otherwise (an upload)
+        moved = self._shown.get("log_choice", "unset") != s.inputs.log
+        p.set_options(p.log_pick, names, (s.inputs.log or _NO_LOG) if moved else None)
+        self._shown["log_choice"] = s.inputs.log
         log = s.logs.get(frame.inputs.log) if frame.inputs.log else None
         if log is None:
             p.set_options(p.segment, [_NO_LOG], _NO_LOG)
@@ -317,22 +625,22 @@ class ClientApp:
             segs = log.segments()
         except ValueError as exc:
             segs = []
-            p.set_text(p.log_md, f"{log.name}: {exc}")
+            p.set_text(p.log_md, f"{md_escape(log.name)}: {md_escape(exc)}")
         labels = [f"#{i + 1} {g.mode} {g.t0_s:.1f}-{g.t1_s:.1f} s" for i, g in enumerate(segs)] or [_NO_LOG]
         self._shown["segment_labels"] = labels
         idx = min(frame.inputs.segment, len(labels) - 1)
-        p.set_options(p.segment, labels, labels[idx])
+        p.set_options(p.segment, labels, labels[idx] if p.segment.value not in labels else None)
         text = format_log(log)
         if frame.overlay is not None and frame.overlay.mae_text:
-            text += (f"\n\nOverlay {frame.overlay.name} with the current coefficients: **{frame.overlay.mae_text}** "
-                     f"(over the log's {frame.overlay.mode} segments)")
+            text += (f"\n\nOverlay {md_escape(frame.overlay.name)} with the current coefficients: "
+                     f"**{frame.overlay.mae_text}** (over the log's {frame.overlay.mode} segments)")
         p.set_text(p.log_md, text)
         p.fit.disabled = not segs
-        if segs:
+        if segs and bool(p.show_track.value):
             (xa, _), (xb, _) = frame.inputs.start_m, frame.inputs.goal_m
             self._show_track((log.name, idx, xa, xb >= xa), lambda: (
                 track_segments(segs[idx].t_s, segs[idx].vx_m_s, segs[idx].altitude_m, xa, 1.0 if xb >= xa else -1.0),
-                f"log {log.name} #{idx + 1} ({segs[idx].mode})"))
+                f"flight log {log.name[:40]} #{idx + 1} ({segs[idx].mode}): measured, not a plan"))
         else:
             self._show_track(None, None)
 
@@ -384,24 +692,69 @@ class ClientApp:
         self._fly_thread.start()
 
     # ------------------------------------------------------------------------------------------
-    # logs, fitting and the study (slow work runs as session jobs)
+    # logs, scenarios, fitting and the study (slow work runs as session jobs)
+
+    def _log_status(self, text: str) -> None:
+        if self.panels is not None:
+            self.panels.log_status.content = text
 
     def upload(self, name: str, content: bytes) -> None:
-        """Check an uploaded CSV with the model's loader; a bad one becomes a notification, never a crash."""
+        """Check an uploaded CSV with the model's loader; a bad one is said in the Logs tab and a
+        notification, never a crash."""
+        shown = md_escape(name, 80)
         if len(content) > MAX_UPLOAD_BYTES:
-            self.notify("Upload refused", f"{name}: {len(content) / 2**20:.1f} MB is over the {MAX_UPLOAD_BYTES / 2**20:.0f} MB "
-                                          "limit for uploaded logs; cut the log to the flights you need.")
+            msg = (f"{name[:80]}: {len(content) / 2**20:.1f} MB is over the {MAX_UPLOAD_BYTES / 2**20:.0f} MB "
+                   "limit for uploaded logs; cut the log to the flights you need.")
+            self._log_status(f"**Refused** {shown}: {len(content) / 2**20:.1f} MB is over the "
+                             f"{MAX_UPLOAD_BYTES / 2**20:.0f} MB limit.")
+            self.notify("Upload refused", msg)
             return
+        self._log_status(f"Checking {shown} ...")
         try:
             log = load_log(content, name=name)
         except ImportError:
             self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.loader).")
             return
-        except ValueError as exc:  # model.logs.loader.LogError names the file, the column and the row
-            self.notify("Log rejected", str(exc))
+        except (ValueError, OverflowError, MemoryError, RecursionError) as exc:  # LogError names file, column, row
+            msg = _one_line(exc)
+            self._log_status(f"**Log rejected**: {md_escape(msg)}")
+            self.notify("Log rejected", msg)
             return
         self.session.add_log(log)
-        self.notify("Log loaded", f"{log.name}: {log.duration_s:.1f} s, {len(log.segments())} segments", color="green")
+        dropped = self.session.dropped_logs[:]
+        self.session.dropped_logs.clear()
+        note = f" (made room: {', '.join(d[:40] for d in dropped)} dropped)" if dropped else ""
+        self._log_status(f"**Loaded** {md_escape(log.name, 80)}: {log.duration_s:.1f} s, "
+                         f"{len(log.segments())} segments{md_escape(note)}")
+        self.notify("Log loaded", f"{log.name[:80]}: {log.duration_s:.1f} s, {len(log.segments())} segments{note}",
+                    color="green")
+
+    def load_scenario(self, name: str, content: bytes) -> None:
+        s = self.session
+        inputs, set_name, extra = scenario_from_json(content, s.inputs, s.coef_sets, source=name[:80])
+        if extra is not None:
+            s.add_coefficient_set(set_name, extra, select=False)
+        self.apply_inputs(inputs)
+        self.notify("Scenario loaded", f"{name[:80]}: coefficient set {set_name[:60]}", color="green")
+
+    def reset_scenario(self) -> None:
+        self.apply_inputs(self.app.initial_inputs())
+        self.notify("Defaults", "Start, goal, flight and coefficients are back to the defaults.", color="green")
+
+    def apply_inputs(self, inputs: Inputs) -> None:
+        """Replace this tab's scenario (keeping its logs and view choices) and set every control on it."""
+        s, p = self.session, self.panels
+        keep = {"log": s.inputs.log, "segment": s.inputs.segment, "surface_power": s.inputs.surface_power}
+        s.modify(lambda i: dataclasses.replace(inputs, **keep))
+        latest = s.inputs
+        with self.client.atomic():
+            p.set_options(p.coef_set, list(s.coef_sets), latest.coef_set)
+            p.set_points(latest.start_m, latest.goal_m)
+            p.set_flight(latest)
+            p.recentre_coefficients(latest.params, s.base_params())
+            p.set_airframe(latest.params)
+            self.scene.set_handles(latest.start_m, latest.goal_m)
+        self.camera.frame(latest.start_m, latest.goal_m)
 
     def run_fit(self) -> None:
         s, p = self.session, self.panels
@@ -412,7 +765,7 @@ class ClientApp:
             return
         segs = log.segments()
         if not segs:
-            self.notify("Nothing to fit", f"{log.name} has no climb or glide segment.", color="yellow")
+            self.notify("Nothing to fit", f"{log.name[:80]} has no climb or glide segment.", color="yellow")
             return
         mode = segs[min(inputs.segment, len(segs) - 1)].mode
         wind = bool(p.fit_wind.value)
@@ -426,62 +779,73 @@ class ClientApp:
         def done(res, err):
             p.fit.disabled = False
             if err is not None:
-                self.notify("Fit failed", f"{type(err).__name__}: {err}")
-                p.fit_md.content = f"Fit failed: {err}"
+                self.notify("Fit failed", _one_line(f"{type(err).__name__}: {err}"))
+                p.fit_md.content = f"Fit failed: {md_escape(err)}"
                 return
-            name = f"fit: {log.name} ({mode})"
+            name = f"fit: {log.name[:60]} ({mode})"
             self.fits[name] = res
             s.add_coefficient_set(name, res.params, select=True)
             with self.client.atomic():
-                p.recentre_coefficients(s.inputs.params)
+                p.set_options(p.coef_set, list(s.coef_sets), name)
+                p.recentre_coefficients(s.inputs.params, s.base_params())
                 p.fit_md.content = format_fit(name, mode, res)
             self.notify("Fitted", f"{name} added to the coefficient sets and selected.", color="green")
 
         if s.run_job("fit", work, done):
             p.fit.disabled = True
-            p.fit_md.content = f"Fitting the {mode} coefficients to {log.name} ..."
+            p.fit_md.content = f"Fitting the {mode} coefficients to {md_escape(log.name)} ..."
         else:
             self.notify("Busy", f"{s.job_name} is still running.", color="yellow")
 
     def run_study(self) -> None:
-        from model.studies import all_studies as studies
-
         s, p = self.session, self.panels
         inputs = s.inputs
-        coefs = studies.SEED_COEFFICIENTS if p.study_set.value.startswith("seed") else studies.all_coefficients()
-        pct = float(p.study_pct.value)
+        coefs = (study_api("SEED_COEFFICIENTS") if p.study_set.value.startswith("seed")
+                 else study_api("all_coefficients")())
+        pct = LIMITS["study_pct"].check(p.study_pct.value)
         scenario, params = inputs.scenario(), inputs.params
+        changed = params != s.base_params(inputs)
+        baseline = (f"{inputs.coef_set}" + (" with this tab's slider changes" if changed else "") +
+                    f", {scenario.grid.n_pitch} x {scenario.grid.n_thrust} grid, A {scenario.start_m}, B {scenario.goal_m}")
+        stop = s.stopper(JOB_TIME_LIMIT_S)
 
         def progress(done, total):
+            if stop():
+                raise _Stopped("the study stopped: the tab closed or it ran past its time limit")
             p.study_progress.value = 100.0 * done / max(total, 1)
 
         def work():
-            return studies.sensitivity_study(scenario, params, coefficients=coefs, changes_pct=(pct, -pct),
-                                             refine=True, progress=progress)
+            return study_api("sensitivity_study")(scenario, params, coefficients=coefs, changes_pct=(pct, -pct),
+                                                  refine=True, progress=progress)
 
         def done(res, err):
             p.study_run.disabled = False
             p.study_progress.visible = False
             if err is not None:
-                self.notify("Study failed", f"{type(err).__name__}: {err}")
-                p.study_md.content = f"Study failed: {err}"
+                self.notify("Study failed", _one_line(f"{type(err).__name__}: {err}"))
+                p.study_md.content = f"Study failed: {md_escape(err)}"
                 return
             self.study = res
+            self.study_baseline = baseline
             text = (f"Done: {res.n_plans} plans in {res.elapsed_s:.1f} s, every power model, "
-                    f"{'refined' if res.refine else 'grid'} optimum. Table and tornado in the plot panel's *Study* tab.")
+                    f"{'refined' if res.refine else 'grid'} optimum, against **{md_escape(baseline)}**. "
+                    "Tornado in the plot panel's *Study* tab.")
             if res.warnings:
                 text += "\n\n" + "\n".join(f"- {w}" for w in res.warnings)
-            p.study_md.content = text
-            if self._plots_built:
-                self.study_note.content = text
-                self.fig_tornado.figure = F.make_tornado_study_figure(res)
-                self.fig_table.figure = F.make_sensitivity_table_figure(res)
+            with self.client.atomic():
+                p.study_md.content = text
+                p.study_table.content = format_study_table(res)
+                p.dl_study_csv.disabled = False
+                p.dl_study_html.disabled = False
+                if self._plots_built:
+                    self.study_note.content = text
+                    self.fig_tornado.figure = F.make_tornado_study_figure(res)
 
         if s.run_job("sensitivity study", work, done):
             p.study_run.disabled = True
             p.study_progress.value = 0.0
             p.study_progress.visible = True
-            p.study_md.content = "Running ..."
+            p.study_md.content = f"Running against {md_escape(baseline)} ..."
         else:
             self.notify("Busy", f"{s.job_name} is still running.", color="yellow")
 
@@ -490,16 +854,20 @@ class ClientApp:
         self.session.close()
 
 
+class _Stopped(RuntimeError):
+    """A study stopped at its next plan (the tab closed or it ran past its time limit)."""
+
+
 def format_fit(name: str, mode: str, res: Any) -> str:
     """A fitted set (``model.logs.identify.FitResult``): coefficients with standard errors, MAE per log."""
     coefs = getattr(res, "coefficients", {}) or {}
     errs = getattr(res, "stderr", {}) or {}
     rows = "\n".join(f"| {k} | {v:.4g} | {errs.get(k, float('nan')):.2g} |" for k, v in coefs.items())
     mae = getattr(res, "mae", {}) or {}
-    mae_s = "; ".join(f"{log}: vx {m.get('vx_m_s', float('nan')):.3f}, vh {m.get('vh_m_s', float('nan')):.3f} m/s"
-                      for log, m in mae.items()) if isinstance(mae, dict) else str(mae)
-    ok = "" if getattr(res, "success", True) else f" **(did not converge: {getattr(res, 'message', '')})**"
-    return (f"**{name}**{ok}\n\nMAE {mae_s}\n\n| coefficient | value | std. error |\n|---|---|---|\n{rows}")
+    mae_s = "; ".join(f"{md_escape(log, 60)}: vx {m.get('vx_m_s', float('nan')):.3f}, vh {m.get('vh_m_s', float('nan')):.3f} m/s"
+                      for log, m in mae.items()) if isinstance(mae, dict) else md_escape(mae)
+    ok = "" if getattr(res, "success", True) else f" **(did not converge: {md_escape(getattr(res, 'message', ''))})**"
+    return (f"**{md_escape(name)}**{ok}\n\nMAE {mae_s}\n\n| coefficient | value | std. error |\n|---|---|---|\n{rows}")
 
 
 class DashboardApp:
@@ -508,7 +876,7 @@ class DashboardApp:
     Parameters
     ----------
     host, port : where to listen (default 127.0.0.1:8080; port 0 picks a free port)
-    params : the starting flight model (default: the seed-2018 preset)
+    params : the starting flight model (default: the :data:`model.flight.presets.DEFAULT_PRESET` preset)
     params_name : its name in the coefficient-set list
     logs : flight logs (``FlightLog``) every tab starts with
     """
@@ -530,10 +898,12 @@ class DashboardApp:
             self.start_set = params_name or "from --params"
             self.coef_sets = {self.start_set: params, **self.coef_sets}
         self.start_params = self.coef_sets[self.start_set]
+        self.extra_sets: dict[str, Params] = {}  # sets restored from browsers' stored scenarios
         self.logs: dict[str, Any] = {getattr(g, "name", f"log {i + 1}"): g for i, g in enumerate(logs)}
         self.clients: dict[int, ClientApp] = {}
+        self.plan_cache = PlanCache()
         self.server = viser.ViserServer(host=host, port=port, label=label, verbose=False)
-        self.server.gui.configure_theme(control_width="large", show_share_button=False, show_logo=False)
+        self.server.gui.configure_theme(control_width="medium", show_share_button=False, show_logo=False)
         self.server.gui.main_panel.dock_right()
         # a side view of a plane has nothing to cast shadows on; without them every redraw is far cheaper
         self.server.scene.configure_default_lights(enabled=True, cast_shadow=False)
@@ -548,9 +918,31 @@ class DashboardApp:
         self.server.initial_camera.far = 20000.0
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
+        # the default scenario's plan, ready before the first tab asks (every new tab starts there)
+        self._warm = threading.Thread(target=self._warm_plan, name="dashboard-warm-plan", daemon=True)
+        self._warm.start()
+
+    def _warm_plan(self) -> None:
+        from model.planning.planner import plan, refine_plan
+
+        inputs = self.initial_inputs()
+        try:
+            r = plan(inputs.scenario(), inputs.params, refine=False)
+            if r.kind == "climb-glide" and r.best is not None:
+                r.refined = refine_plan(r)
+            self.plan_cache.put((inputs.scenario(), inputs.params), r)
+        except Exception:  # a tab plans for itself then, and says what went wrong
+            pass
 
     def initial_inputs(self) -> Inputs:
         return Inputs(coef_set=self.start_set, params=self.start_params)
+
+    def coef_sets_for(self, inputs: Inputs) -> dict[str, Params]:
+        """The coefficient sets a new tab starts with (the restored scenario's own set, if it brought one)."""
+        sets = dict(self.coef_sets)
+        if inputs.coef_set in self.extra_sets:
+            sets[inputs.coef_set] = self.extra_sets[inputs.coef_set]
+        return sets
 
     @property
     def url(self) -> str:

@@ -34,6 +34,7 @@ from plotly.colors import sequential
 
 __all__ = [
     "ENERGY_SCALE",
+    "ENERGY_CSS_GRADIENT",
     "BEST_COLOR",
     "SELECTED_COLOR",
     "LOG_COLOR",
@@ -45,6 +46,7 @@ __all__ = [
     "make_surface_figure",
     "make_thrust_study_figure",
     "make_tornado_study_figure",
+    "tornado_groups",
     "make_sensitivity_table_figure",
     "stack_subplots",
     "empty_figure",
@@ -54,11 +56,14 @@ __all__ = [
 #: Colour scale of energies (paths in the scene, surface, energy plot): low energy dark, high bright.
 ENERGY_SCALE = "Viridis"
 BEST_COLOR = "#ff7f0e"
-SELECTED_COLOR = "#1f77b4"
+#: The inspected candidate: magenta, a hue no energy colour (Viridis: purple, blue, green, yellow) has.
+SELECTED_COLOR = "#e7298a"
 LOG_COLOR = "#2ca02c"
 POWER_LABELS = {"linear": "linear", "quadratic": "second degree", "cubic": "third degree"}
 _SEED_FIG = {"linear": "4.5", "quadratic": "4.6", "cubic": "4.7"}
 _STOPS = np.array([[int(h[i:i + 2], 16) for i in (1, 3, 5)] for h in sequential.Viridis], dtype=float)
+#: The energy colour scale as a CSS gradient (the scene's key).
+ENERGY_CSS_GRADIENT = "linear-gradient(to right, " + ", ".join(sequential.Viridis) + ")"
 
 
 @dataclass
@@ -114,9 +119,12 @@ def _figure(data: list[dict], title: str, height: int = 300, **layout: Any) -> g
         "template": _template(),
         "title": {"text": title, "font": {"size": 13}, "x": 0.02, "xanchor": "left"},
         "height": height,
-        "margin": {"l": 52, "r": 15, "t": 40, "b": 40},
+        # Fixed margins: plotly's auto-margin pass redraws the plot from a timer, and a plot that the
+        # dock hid or replaced in the meantime threw "reading '_redrawFromAutoMarginCount'" in the page.
+        "margin": {"l": 52, "r": 15, "t": 46, "b": 40, "autoexpand": False},
         "legend": {"font": {"size": 10}, "orientation": "h", "yanchor": "top", "y": -0.2, "x": 0},
         "font": {"size": 11},
+        "modebar": {"orientation": "v", "bgcolor": "rgba(255,255,255,0.7)"},  # not over the title
         "uirevision": "keep",  # the browser keeps the user's zoom across updates
     }
     for k, v in layout.items():
@@ -300,6 +308,7 @@ def surface_energy(result, power: str | None = None) -> np.ndarray:
 def make_surface_figure(result, power: str | None = None, selected=None) -> go.Figure:
     """Energy over pitch x throttle (heatmap and contours) with the grid optimum (x) and the refined one (star)."""
     data: list[dict] = []
+    note = ""
     power = power or (result.scenario.power if result is not None else "linear")
     if result is not None and result.kind == "climb-glide" and result.candidates:
         g = result.scenario.grid
@@ -310,6 +319,19 @@ def make_surface_figure(result, power: str | None = None, selected=None) -> go.F
                      "showlegend": False, "name": "energy",
                      "colorbar": {"title": {"text": "energy [J]", "side": "right"}, "thickness": 10},
                      "hovertemplate": "throttle %{x:.3f}<br>pitch %{y:.3f} rad<br>%{z:.1f} J<extra></extra>"})
+        status = result.status_grid()
+        bad = ~np.isfinite(e)
+        if bad.any():
+            # infeasible candidates drawn grey, with why, instead of blank white
+            why = np.where(bad, status, "").astype(str)
+            data.append({"type": "heatmap", "x": thr, "y": pit, "z": _f(np.where(bad, 1.0, np.nan)), "showscale": False,
+                         "colorscale": [[0, "#d9d9d9"], [1, "#d9d9d9"]], "hoverongaps": False, "showlegend": False,
+                         "name": "infeasible", "text": why.tolist(),
+                         "hovertemplate": "throttle %{x:.3f}<br>pitch %{y:.3f} rad<br>infeasible: %{text}<extra></extra>"})
+            counts: dict[str, int] = {}
+            for k in status[bad].ravel():
+                counts[str(k)] = counts.get(str(k), 0) + 1
+            note = "grey: no feasible path (" + ", ".join(f"{n} {k}" for k, n in counts.items()) + ")"
         if np.isfinite(e).sum() >= 4 and min(e.shape) >= 2:
             data.append({"type": "contour", "x": thr, "y": pit, "z": z, "showscale": False, "hoverinfo": "skip",
                          "showlegend": False,
@@ -329,8 +351,13 @@ def make_surface_figure(result, power: str | None = None, selected=None) -> go.F
             data.append({"type": "scatter", "x": [selected.thrust], "y": [selected.pitch_rad], "mode": "markers",
                          "name": "chosen", "marker": {"symbol": "circle-open", "size": 13, "color": SELECTED_COLOR,
                                                       "line": {"width": 2.5}}})
+    annotations = []
+    if note:
+        annotations.append({"text": note, "xref": "paper", "yref": "paper", "x": 0, "y": -0.2, "xanchor": "left",
+                            "yanchor": "top", "showarrow": False, "font": {"size": 10, "color": "#666"}})
     return _figure(data, f"Energy surface, {POWER_LABELS.get(power, power)} power (fig {_SEED_FIG.get(power, '4.5')})",
-                   height=360, xaxis=_axis("throttle [-]"), yaxis=_axis("pitch [rad]"))
+                   height=400, xaxis=_axis("throttle [-]"), yaxis=_axis("pitch [rad]"), annotations=annotations,
+                   margin={"r": 20, "b": 110}, legend={"y": -0.3})
 
 
 # --------------------------------------------------------------------------------------------------
@@ -375,12 +402,60 @@ def make_thrust_study_figure(study) -> go.Figure:
     return fig
 
 
-def make_tornado_study_figure(study) -> go.Figure:
-    """The tornado of :func:`model.studies.all_studies.sensitivity_study`: ``model.studies.report``'s figure, stacked per power model."""
-    from model.studies import report
+def tornado_groups(study, tol_pct: float = 0.05) -> list[tuple[list[str], list]]:
+    """The study's tornado bars grouped by power model, power models whose bars agree (every change
+    within ``tol_pct`` percentage points) sharing one group: [(powers, bars of the first), ...]."""
+    by_power: dict[str, list] = {}
+    for b in study.bars:
+        by_power.setdefault(b.power, []).append(b)
 
-    fig = stack_subplots(report.make_tornado_figure(study), gap=0.12)
-    fig.update_layout(title=dict(text="Optimal energy change per coefficient change", font=dict(size=13)))
+    def key(bars):
+        def r(v):
+            return None if v is None or not math.isfinite(v) else round(v / tol_pct)
+        return sorted((b.mode, b.coefficient, r(b.low_energy_change_pct), r(b.high_energy_change_pct)) for b in bars)
+
+    groups: list[tuple[list[str], list, list]] = []
+    for power, bars in by_power.items():
+        k = key(bars)
+        for g in groups:
+            if g[2] == k:
+                g[0].append(power)
+                break
+        else:
+            groups.append(([power], bars, k))
+    return [(powers, bars) for powers, bars, _ in groups]
+
+
+def make_tornado_study_figure(study) -> go.Figure:
+    """The tornado of :func:`model.studies` ``sensitivity_study``: optimal-energy change per coefficient
+    change, largest swing on top, one panel per power model only where the power models differ."""
+    from plotly.subplots import make_subplots
+
+    groups = tornado_groups(study)
+    if len(groups) == 1 and len(groups[0][0]) > 1:
+        titles = ["every power model (" + ", ".join(groups[0][0]) + "): the same changes"]
+    else:
+        titles = [", ".join(p) + " power" for p, _ in groups]
+    n = max(len(groups), 1)
+    fig = make_subplots(rows=n, cols=1, subplot_titles=titles or None, vertical_spacing=0.16 if n > 1 else 0.1)
+    for i, (powers, bars) in enumerate(groups):
+        bars = sorted(bars, key=lambda b: -b.rank)  # rank 1 on top
+        labels = [f"{b.mode} {b.coefficient}" for b in bars]
+        for side, colour in (("low", "#4c78a8"), ("high", "#f58518")):
+            vals = [getattr(b, f"{side}_energy_change_pct") for b in bars]
+            pcts = [getattr(b, f"{side}_change_pct") for b in bars]
+            fig.add_trace(go.Bar(y=labels, x=[np.nan if v is None else v for v in vals], orientation="h",
+                                 marker_color=colour, name=f"{side} change", showlegend=i == 0, legendgroup=side,
+                                 customdata=[np.nan if p is None else p for p in pcts],
+                                 hovertemplate="%{y} %{customdata:+g} %: optimal energy %{x:+.2f} %<extra></extra>"),
+                          row=i + 1, col=1)
+    fig.update_xaxes(title_text="optimal energy vs baseline [%]", row=n, col=1)
+    per = max((len(b) for _, b in groups), default=1)
+    fig.update_layout(barmode="overlay", height=max(260, 110 + n * (70 + 26 * per)),
+                      title=dict(text="Optimal energy change per coefficient change", font=dict(size=13)),
+                      margin=dict(l=80, r=15, t=70, b=80, autoexpand=False), font=dict(size=11),
+                      legend=dict(orientation="h", y=-0.12 if n > 1 else -0.25, yanchor="top", x=0, font=dict(size=10)))
+    fig.update_annotations(font_size=11)
     return fig
 
 

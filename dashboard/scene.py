@@ -6,15 +6,19 @@ is the plane of flight (the camera looks at it from -y). One metre is one scene 
 Pure geometry (:func:`path_geometry`, :func:`guide_segments`, :func:`robird_pose`, :func:`track_segments`)
 turns a plan result into arrays; :class:`SceneView` owns the viser nodes and only assigns them:
 
-* start A (blue) and goal B (red) as transform-control handles locked to the x-z plane;
-* ONE line-segments node ``/plan/lines`` for every feasible candidate -- climbs coloured by energy,
-  glides in the same colour made lighter, the switch points as black crosses (the seed's) -- and the
-  dashed best-glide line through B and maximum-climb line from A;
-* the best path (thick; orange climb, light-orange glide) and the inspected candidate (blue), one node each;
-* ground, a distance grid and labels for scale; a flight log's track (green); the low-poly Robird.
+* start A (blue) and goal B (red) as transform-control handles locked to the x-z plane (arrows
+  only: the gizmo's plane squares are switched off);
+* every feasible candidate in two line-segments nodes: ``/plan/lines`` holds the climbs (thick,
+  coloured by energy), the switch points as black crosses (the seed's) and the dashed best-glide line
+  through B and maximum-climb line from A; ``/plan/glides`` the glides (thin, the same colour lighter),
+  so climb and glide tell apart at a glance;
+* the best path (thick orange climb, dashed light-orange glide) and the inspected candidate (magenta,
+  a hue no energy colour has), one node each, and an energy colour bar with its range;
+* ground, a distance grid and labels for scale; a flight log's track (green, dashed: measured, not a
+  plan); the low-poly Robird.
 
-A re-plan updates two line nodes (all paths, best path): every updated node is a new GPU geometry in
-the browser, and with software WebGL each costs a noticeable part of the next frame.
+A re-plan updates three line nodes (climbs, glides, best path): every updated node is a new GPU
+geometry in the browser, and with software WebGL each costs a noticeable part of the next frame.
 """
 
 from __future__ import annotations
@@ -54,7 +58,7 @@ ROBIRD_SCALE = 40.0
 START_COLOR = (40, 90, 230)
 GOAL_COLOR = (220, 40, 40)
 BEST_RGB = (255, 127, 14)
-SELECTED_RGB = (31, 119, 180)
+SELECTED_RGB = (231, 41, 138)  # magenta: no energy colour (Viridis) comes near it
 LOG_RGB = (44, 160, 44)
 _EMPTY = np.zeros((1, 2, 3), np.float32)  # a degenerate segment stands in for "nothing"
 #: Per-vertex colours from the start for every node that gets per-vertex colours later: three.js
@@ -131,6 +135,15 @@ class PathGeometry:
         cols += [np.broadcast_to(np.array(c, np.uint8), np.asarray(e).reshape(-1, 2, 3).shape) for e, c in extra]
         return (np.concatenate(segs).astype(np.float32),
                 np.concatenate([np.asarray(c, np.uint8) for c in cols]).astype(np.uint8))
+
+
+    def climbs_merged(self, extra: list[tuple[np.ndarray, tuple[int, int, int]]] = ()) -> tuple[np.ndarray, np.ndarray]:
+        """The thick node: climbs, black switch crosses, then ``extra`` lines (the guides)."""
+        return dataclasses.replace(self, glide=self.glide[:0], glide_colors=self.glide_colors[:0]).merged(extra)
+
+    def glides_merged(self) -> tuple[np.ndarray, np.ndarray]:
+        """The thin node: the glides only."""
+        return self.glide.astype(np.float32), self.glide_colors.astype(np.uint8)
 
 
 def _split_path(tr, max_points: int) -> tuple[np.ndarray, np.ndarray]:
@@ -252,14 +265,29 @@ def candidate_segments(cand, max_points: int = 60) -> tuple[np.ndarray, np.ndarr
     return _split_path(cand.trajectory, max_points)
 
 
-def two_tone(cand, rgb: tuple[int, int, int], y: float, max_points: int = 60) -> tuple[np.ndarray, np.ndarray]:
-    """One candidate's path as segments with colours: its climb in ``rgb``, its glide lighter."""
+def two_tone(cand, rgb: tuple[int, int, int], y: float, max_points: int = 60,
+             dashed_glide: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """One candidate's path as segments with colours: its climb in ``rgb``, its glide lighter (dashed:
+    every other piece)."""
     c, g = candidate_segments(cand, max_points)
+    if dashed_glide and len(g) > 1:
+        g = g[::2]
     segs = np.concatenate([c, g]).astype(np.float32)
     segs[..., 1] = y
     cols = np.concatenate([np.broadcast_to(np.array(rgb, np.uint8), c.shape),
                            np.broadcast_to(_lighter(np.array(rgb)), g.shape)]).astype(np.uint8)
     return segs, cols
+
+
+def colour_bar(lo_J: float, hi_J: float, x_m: float, h0_m: float, h1_m: float, n: int = 24,
+               y: float = -1.5) -> tuple[np.ndarray, np.ndarray]:
+    """A vertical energy colour bar (segments and colours) from ``h0_m`` (``lo_J``, dark) to ``h1_m``."""
+    h = np.linspace(h0_m, h1_m, n + 1)
+    segs = np.stack([np.stack([np.full(n, x_m), np.full(n, y), h[:-1]], -1),
+                     np.stack([np.full(n, x_m), np.full(n, y), h[1:]], -1)], axis=1).astype(np.float32)
+    e = np.linspace(lo_J, hi_J, n)
+    rgb = energy_rgb(e, lo_J, hi_J if hi_J > lo_J else lo_J + 1.0)
+    return segs, np.repeat(rgb[:, None, :], 2, axis=1).astype(np.uint8)
 
 
 def guide_segments(result) -> dict[str, np.ndarray]:
@@ -347,7 +375,10 @@ def frame_camera(start_m: tuple[float, float], goal_m: tuple[float, float], fov_
     d_w = (w / 2.0) / (math.tan(fov_rad / 2.0) * aspect)
     d_h = (h / 2.0) / math.tan(fov_rad / 2.0)
     d = max(d_w, d_h, 30.0)
-    look = np.array([(x_lo + x_hi) / 2.0, 0.0, (h_lo + h_hi) / 2.0])
+    # when the width sets the distance the view is taller than needed: keep the ground near its bottom
+    # edge rather than the empty space below it
+    view_h = 2.0 * d * math.tan(fov_rad / 2.0)
+    look = np.array([(x_lo + x_hi) / 2.0, 0.0, max((h_lo + h_hi) / 2.0, 0.42 * view_h - 10.0)])
     return look + np.array([0.0, -d, 0.0]), look
 
 
@@ -368,26 +399,33 @@ class SceneView:
                                 position=(0.0, 30.0, -1.0), cast_shadow=False, receive_shadow=False)
         # (line segments rather than viser's shader grid: that one costs software WebGL ~20x its frame rate)
         self.grid = s.add_line_segments("/world/grid", _EMPTY, (205, 205, 205), thickness=1.0, thickness_units="screen")
-        # every candidate path, the switch crosses and the guide lines: ONE node; the best and the chosen path
-        self.lines = s.add_line_segments("/plan/lines", _EMPTY, _EMPTY_COLORS, thickness=1.6, thickness_units="screen",
+        # climbs, switch crosses and guide lines (thick); glides (thin); the best and the chosen path
+        self.lines = s.add_line_segments("/plan/lines", _EMPTY, _EMPTY_COLORS, thickness=2.2, thickness_units="screen",
                                          visible=False)
+        self.glides = s.add_line_segments("/plan/glides", _EMPTY, _EMPTY_COLORS, thickness=1.0,
+                                          thickness_units="screen", visible=False)
+        self.colour_bar = s.add_line_segments("/plan/colour_bar", _EMPTY, _EMPTY_COLORS, thickness=12.0,
+                                              thickness_units="screen", visible=False)
+        self.bar_labels = [s.add_label(f"/plan/colour_bar_{k}", "", visible=False, font_screen_scale=0.75,
+                                       anchor="center-left") for k in ("lo", "hi", "title")]
         self.best = s.add_line_segments("/plan/best", _EMPTY, _EMPTY_COLORS, thickness=5.0, thickness_units="screen",
                                         visible=False)
         self.chosen = s.add_line_segments("/plan/chosen", _EMPTY, _EMPTY_COLORS, thickness=3.5, thickness_units="screen",
                                           visible=False)
         self.guide_label = s.add_label("/plan/guide_best_glide_label", "best glide through B", visible=False,
                                        font_screen_scale=0.8, anchor="bottom-left")
-        self.track = s.add_line_segments("/log/track", _EMPTY, LOG_RGB, thickness=3.0, thickness_units="screen",
+        self.track = s.add_line_segments("/log/track", _EMPTY, LOG_RGB, thickness=2.5, thickness_units="screen",
                                          visible=False)
         self.track_label = s.add_label("/log/track_label", "log", visible=False, font_screen_scale=0.8,
                                        anchor="bottom-left")
         # start and goal: handles in the x-z plane, with a marker and a label that move with them
         lim = ((-5000.0, 5000.0), (0.0, 0.0), (0.0, 3000.0))
+        # arrows only: the gizmo's plane squares were unexplained extra handles
         self.start = s.add_transform_controls("/start", scale=90.0, fixed=True, active_axes=(True, False, True),
-                                              disable_rotations=True, translation_limits=lim,
+                                              disable_rotations=True, disable_sliders=True, translation_limits=lim,
                                               position=(start_m[0], 0.0, start_m[1]), depth_test=False)
         self.goal = s.add_transform_controls("/goal", scale=90.0, fixed=True, active_axes=(True, False, True),
-                                             disable_rotations=True, translation_limits=lim,
+                                             disable_rotations=True, disable_sliders=True, translation_limits=lim,
                                              position=(goal_m[0], 0.0, goal_m[1]), depth_test=False)
         for name, color, text in (("/start", START_COLOR, "A (start)"), ("/goal", GOAL_COLOR, "B (goal)")):
             s.add_icosphere(f"{name}/marker", radius=2.5, color=color, subdivisions=2, cast_shadow=False)
@@ -448,31 +486,56 @@ class SceneView:
                 node.position = (float(x), 0.0, float(h))
 
     def show_plan(self, result, show_candidates: bool = True) -> PathGeometry:
-        """All feasible paths (or none), switch crosses and guide lines in one node; the best path in another."""
+        """Climbs, switch crosses and guides in one node, glides in another, the best path in a third."""
         geo = path_geometry(result)
         if not show_candidates:
             geo = dataclasses.replace(geo, climb=geo.climb[:0], climb_colors=geo.climb_colors[:0], glide=geo.glide[:0],
                                       glide_colors=geo.glide_colors[:0], switches=geo.switches[:0])
         guides = guide_segments(result)
         extra = [(guides[k], c) for k, c in (("best_glide", (90, 90, 90)), ("max_climb", (200, 60, 60))) if k in guides]
-        segs, cols = geo.merged(extra)
-        self._set(self.lines, segs, cols)
-        self._set(self.best, *two_tone(None if result is None else result.best, BEST_RGB, -0.6))
+        self._set(self.lines, *geo.climbs_merged(extra))
+        self._set(self.glides, *geo.glides_merged())
+        self._set(self.best, *two_tone(None if result is None else result.best, BEST_RGB, -0.6, dashed_glide=True))
         g = guides.get("best_glide")
         if g is not None and len(g):
             self.guide_label.position = tuple(float(v) for v in g[0, 0])
             self.guide_label.visible = True
         else:
             self.guide_label.visible = False
+        self._show_colour_bar(result, geo)
         if result is not None:
             self.update_scale(result.scenario.start_m, result.scenario.goal_m)
         return geo
 
+    def _show_colour_bar(self, result, geo: PathGeometry) -> None:
+        """The energy colour bar left of the span, over the upper half of the framed height."""
+        if result is None or geo.n_paths < 2 or not geo.energy_range_J[1] > geo.energy_range_J[0]:
+            self._set(self.colour_bar, None)
+            for lab in self.bar_labels:
+                if lab.visible:
+                    lab.visible = False
+            return
+        (xa, ha), (xb, hb) = result.scenario.start_m, result.scenario.goal_m
+        span = max(abs(xb - xa), 50.0)
+        top = max(ha, hb, 10.0) * 1.5 + 10.0
+        x = min(xa, xb) - 0.09 * span
+        h0, h1 = 0.45 * top, 0.9 * top
+        lo, hi = geo.energy_range_J
+        self._set(self.colour_bar, *colour_bar(lo, hi, x, h0, h1))
+        for lab, text, h in zip(self.bar_labels, (f"{lo:.0f} J", f"{hi:.0f} J", "energy of each path"),
+                                (h0, h1, h1 + 0.08 * top)):
+            lab.text = text
+            lab.position = (x + 0.012 * span, -1.5, h)
+            if not lab.visible:
+                lab.visible = True
+
     def show_selected(self, cand) -> None:
-        self._set(self.chosen, *two_tone(cand, SELECTED_RGB, -0.3))
+        self._set(self.chosen, *two_tone(cand, SELECTED_RGB, -0.3, dashed_glide=True))
 
     def show_track(self, segs: np.ndarray | None, label: str = "") -> None:
-        self._set(self.track, segs)
+        """A log's track, dashed (every other segment): measured, not a planned route."""
+        dashed = None if segs is None else segs[::2]
+        self._set(self.track, dashed)
         if segs is not None and len(segs):
             self.track_label.text = label
             self.track_label.position = tuple(float(v) for v in segs[-1, 1])

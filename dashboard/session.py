@@ -15,6 +15,11 @@ So rapid drags coalesce: inputs that arrive while a plan runs replace each other
 and the last state is always fully drawn. Slow jobs (the sensitivity study, fitting a log) run on a
 second thread, one at a time, and never block re-planning.
 
+Every plan is bounded: the planner is asked to stop (``should_stop``, checked between its batched
+integrator calls) when the tab closes or after :data:`PLAN_TIME_LIMIT_S`; a study stops at its next
+plan when the tab closes. Plans are shared between tabs through a small cache (:class:`PlanCache`):
+a new tab on the default scenario draws its paths without planning again.
+
 Nothing here touches viser: the view is any object with ``render``, ``render_details`` and
 ``notify`` (``tests/test_dashboard_figures.py`` drives a session with a recording view).
 """
@@ -22,12 +27,13 @@ Nothing here touches viser: the view is any object with ``render``, ``render_det
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 import sys
 import threading
 import time
 import traceback
-from collections import deque
+from collections import OrderedDict, deque
 from dataclasses import dataclass, field
 from typing import Any, Callable, Protocol
 
@@ -35,15 +41,58 @@ import numpy as np
 
 from model.flight.params import Params, Wind
 from model.flight.presets import DEFAULT_PRESET, get_preset, preset_names
-from model.planning.planner import Grid, PlanResult, Scenario, plan, refine_plan
+from model.planning.planner import Grid, PlanCancelled, PlanResult, Scenario, plan, refine_plan
 
 from dashboard.figures import LogOverlay
 
-__all__ = ["Inputs", "Frame", "Session", "View", "MAX_UPLOAD_BYTES", "DEFAULT_GRID"]
+__all__ = ["Inputs", "Frame", "Session", "View", "PlanCache", "MAX_UPLOAD_BYTES", "MAX_LOGS", "DEFAULT_GRID",
+           "PLAN_TIME_LIMIT_S", "JOB_TIME_LIMIT_S"]
 
 #: Uploaded logs larger than this are refused (viser holds an upload in memory whole).
 MAX_UPLOAD_BYTES = 20 * 1024 * 1024
+#: Logs one tab keeps; a further one replaces the oldest (each parsed log holds its arrays in memory).
+MAX_LOGS = 4
+#: A plan (grid or refinement) that runs longer is stopped and reported, never left running.
+PLAN_TIME_LIMIT_S = 20.0
+#: A sensitivity study that runs longer is stopped at its next plan.
+JOB_TIME_LIMIT_S = 300.0
 DEFAULT_GRID = Grid()
+
+
+class PlanCache:
+    """Plans by (scenario, params), shared by every tab of a server (least recently used out).
+
+    Plan results are treated as read-only once drawn; the one later change, filling in ``refined``,
+    gives the same answer whichever tab makes it.
+    """
+
+    def __init__(self, size: int = 16):
+        self.size = int(size)
+        self._items: OrderedDict[Any, PlanResult] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key: Any) -> PlanResult | None:
+        with self._lock:
+            r = self._items.get(key)
+            if r is not None:
+                self._items.move_to_end(key)
+            return r
+
+    def put(self, key: Any, result: PlanResult) -> None:
+        with self._lock:
+            self._items[key] = result
+            self._items.move_to_end(key)
+            while len(self._items) > self.size:
+                self._items.popitem(last=False)
+
+
+def _accepts(fn: Callable, name: str) -> bool:
+    """Whether ``fn`` takes a keyword ``name`` (test doubles of the planner may not)."""
+    try:
+        ps = inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return False
+    return name in ps or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in ps.values())
 
 
 @dataclass(frozen=True)
@@ -113,11 +162,14 @@ class Session:
 
     def __init__(self, view: View, inputs: Inputs | None = None, coef_sets: dict[str, Params] | None = None,
                  logs: dict[str, Any] | None = None, planner: Callable[..., PlanResult] = plan, start: bool = True,
-                 details_delay_s: float = 0.25, refiner: Callable[[PlanResult], Any] | None = refine_plan):
+                 details_delay_s: float = 0.25, refiner: Callable[[PlanResult], Any] | None = refine_plan,
+                 plan_cache: PlanCache | None = None, plan_time_limit_s: float = PLAN_TIME_LIMIT_S):
         self.view = view
         self._refine = refiner
         self.details_delay_s = float(details_delay_s)
         self._plan = planner
+        self.plan_cache = plan_cache
+        self.plan_time_limit_s = float(plan_time_limit_s)
         if coef_sets is None:
             coef_sets = {name: get_preset(name) for name in preset_names()}
         self.coef_sets: dict[str, Params] = dict(coef_sets)
@@ -140,6 +192,7 @@ class Session:
         self._thrust_cache: tuple[Any, Any] | None = None
         self._job: threading.Thread | None = None
         self.job_name: str | None = None
+        self.dropped_logs: list[str] = []  # names of logs dropped to keep MAX_LOGS
         self._worker = threading.Thread(target=self._run, name="dashboard-session", daemon=True)
         if start:
             self._worker.start()
@@ -230,10 +283,19 @@ class Session:
         return name
 
     def add_log(self, log: Any, overlay: bool = True) -> str:
-        """Keep a loaded :class:`model.logs.loader.FlightLog` under its name; overlay it by default."""
+        """Keep a loaded :class:`model.logs.loader.FlightLog` under its name; overlay it by default.
+
+        A tab keeps :data:`MAX_LOGS` logs: the oldest goes (see :attr:`dropped_logs`) to make room."""
         name = str(getattr(log, "name", None) or f"log {len(self.logs) + 1}")
         with self._cond:
+            self.logs.pop(name, None)
             self.logs[name] = log
+            while len(self.logs) > MAX_LOGS:
+                old = next(iter(self.logs))
+                del self.logs[old]
+                self.dropped_logs.append(old)
+                if self._inputs.log == old:
+                    self._inputs = dataclasses.replace(self._inputs, log=None, segment=0)
             self._version += 1
             self._t_input = time.perf_counter()
             self._cond.notify_all()
@@ -256,6 +318,17 @@ class Session:
     @property
     def closed(self) -> bool:
         return self._closed
+
+    def stopper(self, limit_s: float) -> Callable[[], bool]:
+        """``should_stop`` for work started now: True once the tab closed or ``limit_s`` passed."""
+        end = time.perf_counter() + float(limit_s)
+        return lambda: self._closed or time.perf_counter() > end
+
+    def _call(self, fn: Callable, *args: Any, **kwargs: Any) -> Any:
+        """Call the planner or the refiner, bounded in time when it takes ``should_stop``."""
+        if _accepts(fn, "should_stop"):
+            kwargs["should_stop"] = self.stopper(self.plan_time_limit_s)
+        return fn(*args, **kwargs)
 
     def wait_idle(self, timeout: float = 10.0, details: bool = True) -> bool:
         """Block until the newest inputs are drawn (tests and scripts)."""
@@ -289,6 +362,12 @@ class Session:
             version, inputs, t_input = taken
             try:
                 self.step(version, inputs, t_input)
+            except PlanCancelled:
+                if self._closed:
+                    return  # the tab closed: its plan stopped at the next integrator call
+                with self._cond:
+                    self.rendered_version = max(self.rendered_version, version)
+                    self.detailed_version = max(self.detailed_version, version)
             except Exception as exc:  # keep the tab alive whatever happens
                 traceback.print_exc(file=sys.stderr)
                 with self._cond:
@@ -306,13 +385,26 @@ class Session:
         try:
             scenario = inputs.scenario()
             key = (scenario, inputs.params)
+            shared = self.plan_cache.get(key) if self.plan_cache is not None else None
             if self._plan_cache is not None and self._plan_cache[0] == key:
                 frame.result = self._plan_cache[1]
+            elif shared is not None:
+                frame.result = shared
+                frame.new_plan = True  # new to this tab
+                self._plan_cache = (key, shared)
             else:
                 # the grid first (what the paths need); its continuous refinement right after the paths are out
-                frame.result = self._plan(scenario, inputs.params, refine=self._refine is None)
+                frame.result = self._call(self._plan, scenario, inputs.params, refine=self._refine is None)
                 frame.new_plan = True
                 self._plan_cache = (key, frame.result)
+                if self.plan_cache is not None:
+                    self.plan_cache.put(key, frame.result)
+        except PlanCancelled:
+            if self._closed:
+                raise
+            frame.error = (f"the plan took longer than {self.plan_time_limit_s:.0f} s and was stopped; "
+                           "these coefficients or this grid are beyond what the dashboard plans live")
+            frame.result = self._plan_cache[1] if self._plan_cache is not None else None
         except ValueError as exc:
             frame.error = str(exc)
             frame.result = self._plan_cache[1] if self._plan_cache is not None else None
@@ -333,7 +425,12 @@ class Session:
         r = frame.result
         if (self._refine is not None and r is not None and r.refined is None
                 and r.kind == "climb-glide" and r.best is not None and not frame.stale()):
-            r.refined = self._refine(r)  # the plan object is this frame's (and the cache's): refine it once
+            try:
+                r.refined = self._call(self._refine, r)  # this frame's plan (and the caches'): refined once
+            except PlanCancelled:
+                if self._closed:
+                    raise
+                frame.error = f"the refinement took longer than {self.plan_time_limit_s:.0f} s and was stopped"
             self.view.render(frame)
             rec["refine_ms"] = (time.perf_counter() - t2) * 1e3
         # Details wait until the inputs rest for ``details_delay_s``: the browser paints the new paths
@@ -365,8 +462,10 @@ class Session:
         key = (inputs.scenario(), base)
         if self._baseline_cache is None or self._baseline_cache[0] != key:
             try:
-                self._baseline_cache = (key, self._plan(key[0], base, refine=False))
-            except ValueError:
+                self._baseline_cache = (key, self._call(self._plan, key[0], base, refine=False))
+            except (ValueError, PlanCancelled):
+                if self._closed:
+                    raise PlanCancelled("tab closed") from None
                 return
         frame.baseline = self._baseline_cache[1]
 

@@ -1,0 +1,103 @@
+"""What a tab can download (``client.send_file_download``): pure functions, a result in, (name, bytes) out.
+
+* the plan: its JSON (``PlanResult.to_dict`` with the best and refined paths' samples, the
+  scenario and the parameters) and a CSV of the optimum's samples (the refined optimum when there is
+  one, else the best grid node);
+* the coefficient set in use, as a ``robird params`` file (``--params`` reads it back);
+* the sensitivity study's table (CSV, one row per change and power model) and its page (HTML, the
+  same page as ``robird study sensitivity --html``).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import re
+from typing import Any
+
+from model.flight.params import dump_params, params_to_dict
+
+__all__ = ["plan_json", "path_csv", "params_file", "study_csv", "study_html", "safe_stem"]
+
+_PATH_COLUMNS = ("t_s", "x_m", "h_m", "vx_m_s", "vh_m_s", "airspeed_m_s", "alpha_rad", "u_b_m_s", "w_b_m_s",
+                 "mode", "energy_J")
+
+
+def safe_stem(name: str, default: str = "robird") -> str:
+    """A file-name stem from a user string (a set's name): letters, digits, '-', '_' only."""
+    s = re.sub(r"[^A-Za-z0-9_-]+", "-", str(name)).strip("-")[:60]
+    return s or default
+
+
+def _finite(obj: Any) -> Any:
+    """JSON-safe: non-finite floats become null."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def _optimum(result):
+    if result is None:
+        return None
+    if result.refined is not None and result.refined.candidate.trajectory is not None:
+        return result.refined.candidate
+    return result.best
+
+
+def plan_json(result, coef_set: str = "") -> tuple[str, bytes]:
+    """The plan as JSON: ``robird plan --json``'s document with the optimum's samples, scenario and parameters."""
+    if result is None:
+        raise ValueError("no plan to download yet")
+    d = result.to_dict(trajectories=True)
+    s = result.scenario
+    d["scenario"] = {"start_m": list(s.start_m), "goal_m": list(s.goal_m), "airspeed_m_s": s.airspeed_m_s,
+                     "power": s.power, "cubic_a2_W": s.cubic_a2_W, "tol_m": s.tol_m,
+                     "grid": {"n_pitch": s.grid.n_pitch, "pitch_range_rad": list(s.grid.pitch_range_rad),
+                              "n_thrust": s.grid.n_thrust, "thrust_range": list(s.grid.thrust_range)}}
+    d["coefficient_set"] = coef_set
+    d["params"] = params_to_dict(result.params)
+    return "robird-plan.json", (json.dumps(_finite(d), indent=1, allow_nan=False) + "\n").encode("utf-8")
+
+
+def path_csv(result) -> tuple[str, bytes]:
+    """The optimum's sampled flight as CSV (SI units; mode 0 = climb, 1 = glide)."""
+    c = _optimum(result)
+    if c is None or c.trajectory is None:
+        raise ValueError("no feasible path to download")
+    tr = c.trajectory
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(_PATH_COLUMNS)
+    cols = [getattr(tr, k) for k in _PATH_COLUMNS]
+    for row in zip(*cols):
+        w.writerow([f"{float(v):.6g}" if k != "mode" else int(v) for k, v in zip(_PATH_COLUMNS, row)])
+    return "robird-best-path.csv", buf.getvalue().encode("utf-8")
+
+
+def params_file(params, name: str) -> tuple[str, bytes]:
+    """The parameters in use as a ``robird params`` JSON file."""
+    return f"{safe_stem(name, 'params')}.json", dump_params(params).encode("utf-8")
+
+
+def study_csv(study) -> tuple[str, bytes]:
+    """The sensitivity table (one row per coefficient change and power model)."""
+    if study is None:
+        raise ValueError("no sensitivity study yet: run it first")
+    return "robird-sensitivity.csv", study.to_frame().to_csv(index=False).encode("utf-8")
+
+
+def study_html(study, baseline: str = "") -> tuple[str, bytes]:
+    """The sensitivity study's page: ``model.studies.report``'s table and tornado, plotly.js inside."""
+    if study is None:
+        raise ValueError("no sensitivity study yet: run it first")
+    from model.studies import report
+
+    notes = [f"Baseline: {baseline}."] if baseline else []
+    page = report.html_page(report.figures_for(study), "Robird: sensitivity of the optimum", notes)
+    return "robird-sensitivity.html", page.encode("utf-8")
