@@ -6,8 +6,15 @@ import sys
 from dashboard.cli import add_arguments, run
 
 
+class _Parser(argparse.ArgumentParser):
+    """One-line usage errors (no usage dump), as ``robird`` gives."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m dashboard", description="Start the Robird dashboard and print its URL.")
+    p = _Parser(prog="python -m dashboard", description="Start the Robird dashboard and print its URL.")
     add_arguments(p)
     args = p.parse_args(argv)
     try:

@@ -129,6 +129,7 @@ class ClientApp:
         self.study_baseline = ""
         self.fits: dict[str, Any] = {}
         self._plots_built = False
+        self._late_restore = None
         inputs, restored = self._initial_inputs()
         with client.atomic():
             self.scene = SceneView(client.scene, inputs.start_m, inputs.goal_m)
@@ -149,29 +150,68 @@ class ClientApp:
                 self._draw_text(self.session.frame)
         self._wire()
         if restored:
-            self.notify("Scenario restored", "This browser's last scenario is back (Save > Reset to the defaults "
-                        "starts afresh).", color="blue")
+            self._said_restored()
         if self.session.logs and inputs.log is None:
             first = next(iter(self.session.logs.values()))
             self.session.update(log=first.name, segment=default_segment(first))
+        if self._late_restore is not None:
+            threading.Thread(target=self._restore_late, name="dashboard-restore", daemon=True).start()
 
     def _initial_inputs(self) -> tuple[Inputs, bool]:
-        """The defaults, or the scenario this browser kept (localStorage) when it is still valid."""
+        """The defaults, or the scenario this browser kept (localStorage) when it is still valid.
+
+        The browser answers within milliseconds when idle; a tab still busy unpacking the page may take
+        seconds, and a planning tab must not wait for it: after a short wait the defaults go on screen
+        and a late answer is applied if nothing was changed meanwhile."""
         base = self.app.initial_inputs()
-        try:
-            text = self.client.local_storage.get_item(STORAGE_KEY, timeout=1.0)
-        except Exception:  # no answer, storage blocked, or the tab left already
+        box: dict[str, Any] = {}
+
+        def read() -> None:
+            try:
+                box["text"] = self.client.local_storage.get_item(STORAGE_KEY, timeout=10.0)
+            except Exception:  # no answer, storage blocked, or the tab left already
+                box["text"] = None
+
+        reader = threading.Thread(target=read, name="dashboard-storage", daemon=True)
+        reader.start()
+        reader.join(0.5)
+        if reader.is_alive():
+            self._late_restore = reader, box
             return base, False
+        restored = self._parse_stored(box.get("text"), base)
+        return (restored, True) if restored is not None else (base, False)
+
+    def _parse_stored(self, text: str | None, base: Inputs) -> Inputs | None:
         if not text:
-            return base, False
+            return None
         try:
             inputs, name, extra = scenario_from_json(text, base, self.app.coef_sets, source="stored scenario")
         except Exception:
-            return base, False
+            return None
         if extra is not None:
             self.app.extra_sets[name] = extra
         self._stored = text
-        return inputs, True
+        return inputs
+
+    def _restore_late(self) -> None:
+        """Apply a stored scenario that arrived after the tab opened, unless the user changed something."""
+        reader, box = self._late_restore
+        v0 = self.session.version
+        reader.join()
+        if self.session.closed or self.session.version != v0:
+            return
+        restored = self._parse_stored(box.get("text"), self.app.initial_inputs())
+        if restored is None:
+            return
+        if restored.coef_set not in self.session.coef_sets and restored.coef_set in self.app.extra_sets:
+            self.session.add_coefficient_set(restored.coef_set, self.app.extra_sets[restored.coef_set], select=False)
+        self._guard("Restoring the scenario", lambda: self.apply_inputs(restored))
+        self._said_restored()
+
+    def _said_restored(self) -> None:
+        text = "This browser's last scenario is back (Save > Reset to the defaults starts afresh)."
+        self.panels.save_md.content = f"Scenario restored: {text}"
+        self.notify("Scenario restored", text, color="blue")
 
     # ------------------------------------------------------------------------------------------
     # layout pieces that are not plain controls

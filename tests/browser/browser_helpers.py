@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import os
 import re
+import struct
 import time
-from dataclasses import dataclass
+import zlib
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
+
+import numpy as np
 
 VIEWPORT = {"width": int(os.environ.get("VW", 1600)), "height": int(os.environ.get("VH", 1000))}
 ROOT = Path(__file__).resolve().parents[2]
@@ -19,6 +23,8 @@ class Tab:
 
     page: Any
     app: Any  # dashboard.app.ClientApp
+    errors: list = field(default_factory=list)  # uncaught page errors ("pageerror")
+    first_paths_s: float = float("nan")  # from page.goto to the first candidate paths in the page
 
     @property
     def session(self):
@@ -36,11 +42,17 @@ class Tab:
         return path
 
 
-def open_tab(browser, app, timeout: float = 90.0) -> Tab:
+def open_tab(browser, app, timeout: float = 90.0, viewport: dict | None = None, accept_downloads: bool = False) -> Tab:
     before = set(app.clients)
-    ctx = browser.new_context(viewport=VIEWPORT)
+    ctx = browser.new_context(viewport=viewport or VIEWPORT, accept_downloads=accept_downloads)
     page = ctx.new_page()
+    errors: list = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    t0 = time.perf_counter()
     page.goto(app.url)
+    page.wait_for_function("() => { const m = window.__viserMutable; const o = m && m.nodeRefFromName['/plan/lines'];"
+                           " return !!o && o.visible; }", timeout=timeout * 1000, polling="raf")
+    first_paths_s = time.perf_counter() - t0
     end = time.monotonic() + timeout
     new: set = set()
     while time.monotonic() < end:
@@ -49,9 +61,19 @@ def open_tab(browser, app, timeout: float = 90.0) -> Tab:
             break
         time.sleep(0.02)
     assert new, "the page did not connect"
-    tab = Tab(page=page, app=app.clients[max(new)])
+    tab = Tab(page=page, app=app.clients[max(new)], errors=errors, first_paths_s=first_paths_s)
     tab.settle(timeout)
     return tab
+
+
+def reload_tab(tab: Tab, app, timeout: float = 90.0) -> Tab:
+    """Reload the page: a new client (and ClientApp) on the server, the same browser storage."""
+    before = set(app.clients)
+    tab.page.reload()
+    new = wait_until(lambda: set(app.clients) - before, timeout, "the reloaded page's client")
+    t = Tab(page=tab.page, app=app.clients[max(new)], errors=tab.errors)
+    t.settle(timeout)
+    return t
 
 
 def close_tab(tab: Tab) -> None:
@@ -159,3 +181,102 @@ def stopwatch(page, version: int, timeout: float = 30.0) -> dict:
             return rec
         time.sleep(0.01)
     raise AssertionError(f"update #{version} never showed")
+
+
+def decode_png(data: bytes) -> np.ndarray:
+    """(H, W, C) uint8 of an 8-bit, non-interlaced RGB(A) PNG (Chromium's screenshots); for small clips."""
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, idat = 8, []
+    w = h = c = 0
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        pos += 12 + n
+        if kind == b"IHDR":
+            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body)
+            assert depth == 8 and interlace == 0 and ctype in (2, 6), "8-bit RGB(A) only"
+            c = 3 if ctype == 2 else 4
+        elif kind == b"IDAT":
+            idat.append(body)
+        elif kind == b"IEND":
+            break
+    raw = np.frombuffer(zlib.decompress(b"".join(idat)), np.uint8).reshape(h, 1 + w * c)
+    out = np.zeros((h, w * c), np.int64)
+    prev = np.zeros(w * c, np.int64)
+    for y in range(h):
+        f, line = int(raw[y, 0]), raw[y, 1:].astype(np.int64)
+        if f == 0:
+            cur = line
+        elif f == 2:
+            cur = (line + prev) & 255
+        else:
+            cur = np.zeros(w * c, np.int64)
+            for i in range(w * c):
+                a = cur[i - c] if i >= c else 0
+                b = prev[i]
+                d = prev[i - c] if i >= c else 0
+                if f == 1:
+                    p = a
+                elif f == 3:
+                    p = (a + b) // 2
+                else:
+                    pa, pb, pc = abs(b - d), abs(a - d), abs(a + b - 2 * d)
+                    p = a if pa <= pb and pa <= pc else (b if pb <= pc else d)
+                cur[i] = (line[i] + p) & 255
+        out[y] = cur
+        prev = cur
+    return out.reshape(h, w, c).astype(np.uint8)
+
+
+def pixels_around(page, x: float, y: float, r: int = 4) -> np.ndarray:
+    """RGB (N, 3) of the screen pixels within ``r`` of (x, y) (a small screenshot clip)."""
+    img = decode_png(page.screenshot(clip={"x": x - r, "y": y - r, "width": 2 * r + 1, "height": 2 * r + 1}))
+    return img.reshape(-1, img.shape[-1])[:, :3].astype(int)
+
+
+def is_orange(px: np.ndarray) -> np.ndarray:
+    """Pixels near the best path's orange (255, 127, 14), not any Viridis energy colour."""
+    return (px[:, 0] > 200) & (px[:, 1] > 60) & (px[:, 1] < 190) & (px[:, 2] < 110)
+
+
+JS_SEGMENT_ON_SCREEN = """([name, i]) => {
+    const m = window.__viserMutable; const o = m.nodeRefFromName[name]; let g = null;
+    if (!o) return null;
+    o.traverse(c => { if (!g && c.geometry && c.geometry.attributes.instanceStart) g = c; });
+    if (!g) return null;
+    const a = g.geometry.attributes.instanceStart, b = g.geometry.attributes.instanceEnd;
+    i = Math.min(i, a.count - 1);
+    const V = m.camera.position.constructor;
+    const v = new V(a.getX(i), a.getY(i), a.getZ(i)).lerp(new V(b.getX(i), b.getY(i), b.getZ(i)), 0.5);
+    g.updateMatrixWorld(true); g.localToWorld(v); v.project(m.camera);
+    const r = m.canvas.getBoundingClientRect();
+    return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height];
+}"""
+
+
+def segment_on_screen(page, name: str, i: int) -> tuple[float, float]:
+    """Screen position of the middle of segment ``i`` of a line-segments node."""
+    xy = page.evaluate(JS_SEGMENT_ON_SCREEN, [name, i])
+    assert xy is not None, f"no line geometry in {name}"
+    return float(xy[0]), float(xy[1])
+
+
+def canvas_rect(page) -> dict:
+    return page.evaluate("() => { const r = window.__viserMutable.canvas.getBoundingClientRect(); "
+                         "return {x: r.left, y: r.top, width: r.width, height: r.height}; }")
+
+
+def on_canvas(page, xy: tuple[float, float], margin: float = 0.0) -> bool:
+    r = canvas_rect(page)
+    return (r["x"] + margin <= xy[0] <= r["x"] + r["width"] - margin
+            and r["y"] + margin <= xy[1] <= r["y"] + r["height"] - margin)
+
+
+def dismiss_all(page) -> None:
+    """Close every notification (cosmetic, for screenshots and pixel samples)."""
+    n = page.locator(".mantine-Notification-root")
+    for i in reversed(range(n.count())):
+        try:
+            n.nth(i).locator("button").first.click(timeout=1000)
+        except Exception:
+            pass

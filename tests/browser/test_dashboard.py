@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from model.flight.presets import DEFAULT_PRESET
+
 from browser_helpers import (JS_STOPWATCH, ROOT, choose, close_tab, gui_input, node_on_screen, node_visible, open_tab,
                       save_current_screenshot, slider_root, stopwatch, type_value, wait_text, wait_until)
 
@@ -27,7 +29,7 @@ GOOD_LOG = ROOT / "sample_logs" / "synthetic_glide_calm.csv"
 
 @pytest.fixture(scope="module")
 def tab(browser, dashboard):
-    t = open_tab(browser, dashboard)
+    t = open_tab(browser, dashboard, accept_downloads=True)
     yield t
     close_tab(t)
 
@@ -312,8 +314,8 @@ def test_fit_adds_a_coefficient_set(tab):
     page.get_by_role("tab", name="Model").click()
     assert gui_input(page, "Coefficient set").input_value() == name
     # back to the seed's set for the rest of the tests
-    choose(page, "Coefficient set", "seed-2018")
-    wait_until(lambda: s.inputs.coef_set == "seed-2018", what="seed set back")
+    choose(page, "Coefficient set", DEFAULT_PRESET)
+    wait_until(lambda: s.inputs.coef_set == DEFAULT_PRESET, what="default set back")
     tab.settle()
 
 
@@ -362,14 +364,49 @@ def test_sensitivity_study_table_and_tornado(tab):
     # dragging one coefficient shows the same effect live against the unchanged set
     page.get_by_role("tab", name="Model").click()
     _click_slider(page, "CL2 (glide)", 0.7)
-    wait_until(lambda: s.inputs.params.glide.CL2 != s.coef_sets["seed-2018"].glide.CL2, what="CL2 moved")
+    wait_until(lambda: s.inputs.params.glide.CL2 != s.coef_sets[DEFAULT_PRESET].glide.CL2, what="CL2 moved")
     tab.settle()
     page.get_by_role("tab", name="Sensitivity").click()
-    wait_text(page, r"Changed against \*{0,2}seed-2018\*{0,2}: glide CL2 [+-]\d")
+    wait_text(page, rf"Changed against \*{{0,2}}{DEFAULT_PRESET}\*{{0,2}}: glide CL2 [+-]\d")
     page.get_by_role("tab", name="Model").click()
     page.get_by_role("button", name="Reset glide coefficients").click()
-    wait_until(lambda: s.inputs.params.glide == s.coef_sets["seed-2018"].glide, what="glide reset")
+    wait_until(lambda: s.inputs.params.glide == s.coef_sets[DEFAULT_PRESET].glide, what="glide reset")
     tab.settle()
+
+
+def _download(page, button: str, tmp_path: Path) -> Path:
+    with page.expect_download() as dl:
+        page.get_by_role("button", name=button).click()
+    path = tmp_path / dl.value.suggested_filename
+    dl.value.save_as(path)
+    return path
+
+
+def test_each_download_yields_a_file_that_reads_back(tab, tmp_path):
+    """The plan (JSON, best path CSV), the coefficient set, the sensitivity table and its page."""
+    from model.flight.params import load_params
+
+    page, s = tab.page, tab.session
+    if tab.app.study is None:
+        pytest.skip("needs the sensitivity study of the test before")
+    tab.settle()
+    r = s.frame.result
+    page.get_by_role("tab", name="Save").click()
+    plan = json.loads(_download(page, "Plan (JSON)", tmp_path).read_text())
+    assert plan["best"]["energy_J"] == pytest.approx(r.best.energy_J)
+    assert plan["refined"]["energy_J"] == pytest.approx(r.refined.candidate.energy_J)
+    assert plan["scenario"]["goal_m"] == list(r.scenario.goal_m) and plan["coefficient_set"] == s.inputs.coef_set
+    rows = _download(page, "Best path samples (CSV)", tmp_path).read_text().splitlines()
+    head = rows[0].split(",")
+    t = [float(line.split(",")[head.index("t_s")]) for line in rows[1:]]
+    assert head[:3] == ["t_s", "x_m", "h_m"] and t == sorted(t) and len(t) > 20
+    assert t[-1] == pytest.approx(r.refined.candidate.flight_time_s, rel=0.02)
+    params = load_params(_download(page, "Coefficient set (robird params JSON)", tmp_path))
+    assert params == s.inputs.params
+    table = _download(page, "Sensitivity table (CSV)", tmp_path).read_text().splitlines()
+    assert len(table) == 1 + len(tab.app.study.rows) and "energy_J" in table[0]
+    html = _download(page, "Sensitivity study page (HTML)", tmp_path).read_text()
+    assert html.startswith("<!DOCTYPE html>") and "sensitivity" in html.lower() and "Plotly" in html
 
 
 def test_two_tabs_keep_separate_state(browser, dashboard, tab):
