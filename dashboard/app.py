@@ -132,13 +132,19 @@ class ClientApp:
         self._late_restore = None
         inputs, restored = self._initial_inputs()
         with client.atomic():
-            self.scene = SceneView(client.scene, inputs.start_m, inputs.goal_m)
+            self.scene = SceneView(client.scene, inputs.start_m, inputs.goal_m, details=False)
         self.camera = CameraView(client, locked=True)
         self.camera.set_locked(True, inputs.start_m, inputs.goal_m)
         self.session = Session(self, inputs=inputs, coef_sets=app.coef_sets_for(inputs), logs=dict(app.logs),
                                start=False, plan_cache=app.plan_cache)
-        # plan first: the worker draws the paths while the controls are built
+        # paths first: the worker draws them (from the shared plan cache, at once, for the default
+        # scenario) and they go out before the controls, so the browser paints them before it lays out
+        # a hundred controls
         self.session._worker.start()
+        end = time.monotonic() + 1.0
+        while self.session.rendered_version < 1 and time.monotonic() < end:
+            time.sleep(0.005)
+        client.flush()
         with client.atomic():
             panels = Panels(client.gui, inputs, list(self.session.coef_sets), MAX_UPLOAD_BYTES / 2**20, MAX_LOGS)
             self._build_plot_panel(client.gui)
@@ -174,7 +180,7 @@ class ClientApp:
 
         reader = threading.Thread(target=read, name="dashboard-storage", daemon=True)
         reader.start()
-        reader.join(0.5)
+        reader.join(0.15)
         if reader.is_alive():
             self._late_restore = reader, box
             return base, False
@@ -235,12 +241,13 @@ class ClientApp:
                 self._placeholders[name] = gui.add_markdown("<small>The plot follows the first plan.</small>")
         self.plot_panel.dock_left()
         self.plot_panel.set_width(PLOT_PANEL_WIDTH)
-        self._layout_until = time.monotonic() + 15.0
+        self._layout_until = time.monotonic() + 60.0
         self.client.camera.on_update(self._check_layout)
 
     def _check_layout(self, cam) -> None:
-        """Once the panels are docked: if the scene got less than half the window (a window narrower than
-        about 1240 px), minimize the plot panel (one click on its rail opens it again)."""
+        """Once the panels are docked (the browser reports its canvas after each resize): if the scene got
+        less than half the window (a window narrower than about 1240 px), minimize the plot panel, once,
+        in the tab's first minute (one click on its rail opens it again)."""
         if self._layout_until is None or time.monotonic() > self._layout_until:
             self._layout_until = None
             return
@@ -255,11 +262,13 @@ class ClientApp:
     def _build_plots(self) -> None:
         gui = self.client.gui
         with self.plot_tabs["Velocity"]:
-            self.fig_velocity = gui.add_plotly(F.make_velocity_figure(None), aspect=1.3)
+            # viser sizes a plot by its width x aspect (the layout's height is ignored): the aspects leave
+            # each plot area ~250 px tall inside the figures' fixed margins
+            self.fig_velocity = gui.add_plotly(F.make_velocity_figure(None), aspect=1.85)
         with self.plot_tabs["Energy"]:
-            self.fig_energy = gui.add_plotly(F.make_energy_time_figure(None), aspect=1.1)
+            self.fig_energy = gui.add_plotly(F.make_energy_time_figure(None), aspect=1.45)
         with self.plot_tabs["Surface"]:
-            self.fig_surface = gui.add_plotly(F.make_surface_figure(None), aspect=1.3)
+            self.fig_surface = gui.add_plotly(F.make_surface_figure(None), aspect=1.6)
         with self.plot_tabs["Thrust"]:
             self.fig_thrust = gui.add_plotly(F.empty_figure("Thrust study (figs 4.8-4.10)", "computed after each plan"),
                                              aspect=2.6)
@@ -269,7 +278,12 @@ class ClientApp:
             md.remove()
         self._placeholders = {}
         if self.study is not None:
-            self.fig_tornado.figure = F.make_tornado_study_figure(self.study)
+            self._show_tornado(self.study)
+
+    def _show_tornado(self, study) -> None:
+        fig = F.make_tornado_study_figure(study)
+        self.fig_tornado.aspect = max(1.0, float(fig.layout.height) / (PLOT_PANEL_WIDTH - 20))
+        self.fig_tornado.figure = fig
 
     # ------------------------------------------------------------------------------------------
     # callbacks: checked on the server, recorded in the session, exceptions become notifications
@@ -603,6 +617,7 @@ class ClientApp:
         opts, where = candidate_options(r)
         self._shown["cand_where"] = where
         with self.client.atomic():
+            self.scene.add_details()  # labels, ticks and the Robird: after the first paths are out
             p.set_options(p.cand, opts)
             if self._sync_candidate and frame.selected is not None:  # "Inspect nearest" picked it
                 self._sync_candidate = False
@@ -879,7 +894,7 @@ class ClientApp:
                 p.dl_study_html.disabled = False
                 if self._plots_built:
                     self.study_note.content = text
-                    self.fig_tornado.figure = F.make_tornado_study_figure(res)
+                    self._show_tornado(res)
 
         if s.run_job("sensitivity study", work, done):
             p.study_run.disabled = True

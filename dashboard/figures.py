@@ -245,8 +245,10 @@ def make_velocity_figure(result, selected=None, overlay: LogOverlay | None = Non
         data.append({"type": "scatter", "x": t, "y": _f(overlay.vh_sim_m_s), "mode": "lines",
                      "line": {"color": "#145214", "width": 1.5, "dash": "dot"}, "name": "log: simulated vh"})
         if overlay.mae_text:
-            title += f"; log {overlay.mae_text}"
-    return _figure(data, title, height=360, shapes=shapes, annotations=annotations,
+            title += f"<br><span style='font-size:10px'>log {overlay.mae_text}</span>"
+    # fixed margins (see _figure): room below for the legend, above for a second title line
+    return _figure(data, title, height=480, shapes=shapes, annotations=annotations,
+                   margin={"t": 62, "b": 200}, legend={"y": -0.2},
                    xaxis=_axis("time [s]"), yaxis=_axis("velocity [m/s]"))
 
 
@@ -283,7 +285,8 @@ def make_energy_time_figure(result, selected=None, max_points: int = 30) -> go.F
             data.append({"type": "scatter", "x": _f(tr.t_s), "y": _f(tr.energy_J), "mode": "lines",
                          "line": {"color": color, "width": 3}, "name": f"{who}: {cand.energy_J:.1f} J ({_label(cand)})"})
     power = "linear" if result is None else result.scenario.power
-    return _figure(data, f"Energy against time, {POWER_LABELS.get(power, power)} power (fig 4.4)", height=330,
+    return _figure(data, f"Energy against time, {POWER_LABELS.get(power, power)} power (fig 4.4)", height=400,
+                   margin={"r": 62, "b": 100}, legend={"y": -0.25},
                    xaxis=_axis("time [s]"), yaxis=_axis("energy [J]"))
 
 
@@ -331,7 +334,7 @@ def make_surface_figure(result, power: str | None = None, selected=None) -> go.F
             counts: dict[str, int] = {}
             for k in status[bad].ravel():
                 counts[str(k)] = counts.get(str(k), 0) + 1
-            note = "grey: no feasible path (" + ", ".join(f"{n} {k}" for k, n in counts.items()) + ")"
+            note = "grey: no feasible path<br>(" + ", ".join(f"{n} {k}" for k, n in counts.items()) + ")"
         if np.isfinite(e).sum() >= 4 and min(e.shape) >= 2:
             data.append({"type": "contour", "x": thr, "y": pit, "z": z, "showscale": False, "hoverinfo": "skip",
                          "showlegend": False,
@@ -353,11 +356,11 @@ def make_surface_figure(result, power: str | None = None, selected=None) -> go.F
                                                       "line": {"width": 2.5}}})
     annotations = []
     if note:
-        annotations.append({"text": note, "xref": "paper", "yref": "paper", "x": 0, "y": -0.2, "xanchor": "left",
-                            "yanchor": "top", "showarrow": False, "font": {"size": 10, "color": "#666"}})
+        annotations.append({"text": note, "xref": "paper", "yref": "paper", "x": 0, "y": -0.17, "xanchor": "left",
+                            "yanchor": "top", "showarrow": False, "align": "left", "font": {"size": 10, "color": "#666"}})
     return _figure(data, f"Energy surface, {POWER_LABELS.get(power, power)} power (fig {_SEED_FIG.get(power, '4.5')})",
-                   height=400, xaxis=_axis("throttle [-]"), yaxis=_axis("pitch [rad]"), annotations=annotations,
-                   margin={"r": 20, "b": 110}, legend={"y": -0.3})
+                   height=440, xaxis=_axis("throttle [-]"), yaxis=_axis("pitch [rad]"), annotations=annotations,
+                   margin={"r": 70, "b": 160}, legend={"y": -0.36})
 
 
 # --------------------------------------------------------------------------------------------------

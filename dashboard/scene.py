@@ -378,7 +378,7 @@ def frame_camera(start_m: tuple[float, float], goal_m: tuple[float, float], fov_
     # when the width sets the distance the view is taller than needed: keep the ground near its bottom
     # edge rather than the empty space below it
     view_h = 2.0 * d * math.tan(fov_rad / 2.0)
-    look = np.array([(x_lo + x_hi) / 2.0, 0.0, max((h_lo + h_hi) / 2.0, 0.42 * view_h - 10.0)])
+    look = np.array([(x_lo + x_hi) / 2.0, 0.0, max((h_lo + h_hi) / 2.0, 0.36 * view_h - 10.0)])
     return look + np.array([0.0, -d, 0.0]), look
 
 
@@ -389,10 +389,16 @@ def frame_camera(start_m: tuple[float, float], goal_m: tuple[float, float], fov_
 class SceneView:
     """The scene nodes of one client; every method only assigns node state (call inside ``client.atomic()``)."""
 
-    def __init__(self, scene, start_m: tuple[float, float], goal_m: tuple[float, float]):
+    def __init__(self, scene, start_m: tuple[float, float], goal_m: tuple[float, float], details: bool = True):
+        """The nodes a plan needs on screen at once; ``details=False`` leaves labels, distance ticks and the
+        Robird to :meth:`add_details` (software WebGL lays out text and compiles their shaders slowly, and
+        a new tab should show its paths first)."""
         self.scene = scene
         self._scale_key = None
         self._ticks: list = []
+        self.bar_labels: list = []
+        self.guide_label = self.track_label = self.robird = None
+        self._span = (tuple(start_m), tuple(goal_m))
         s = scene
         # ground (a thin slab seen edge-on as a band) and a distance grid behind the plane of flight
         self.ground = s.add_box("/world/ground", dimensions=(6000.0, 60.0, 2.0), color=(150, 135, 105),
@@ -406,18 +412,12 @@ class SceneView:
                                           thickness_units="screen", visible=False)
         self.colour_bar = s.add_line_segments("/plan/colour_bar", _EMPTY, _EMPTY_COLORS, thickness=12.0,
                                               thickness_units="screen", visible=False)
-        self.bar_labels = [s.add_label(f"/plan/colour_bar_{k}", "", visible=False, font_screen_scale=0.75,
-                                       anchor="center-left") for k in ("lo", "hi", "title")]
         self.best = s.add_line_segments("/plan/best", _EMPTY, _EMPTY_COLORS, thickness=5.0, thickness_units="screen",
                                         visible=False)
         self.chosen = s.add_line_segments("/plan/chosen", _EMPTY, _EMPTY_COLORS, thickness=3.5, thickness_units="screen",
                                           visible=False)
-        self.guide_label = s.add_label("/plan/guide_best_glide_label", "best glide through B", visible=False,
-                                       font_screen_scale=0.8, anchor="bottom-left")
         self.track = s.add_line_segments("/log/track", _EMPTY, LOG_RGB, thickness=2.5, thickness_units="screen",
                                          visible=False)
-        self.track_label = s.add_label("/log/track_label", "log", visible=False, font_screen_scale=0.8,
-                                       anchor="bottom-left")
         # start and goal: handles in the x-z plane, with a marker and a label that move with them
         lim = ((-5000.0, 5000.0), (0.0, 0.0), (0.0, 3000.0))
         # arrows only: the gizmo's plane squares were unexplained extra handles
@@ -427,13 +427,35 @@ class SceneView:
         self.goal = s.add_transform_controls("/goal", scale=90.0, fixed=True, active_axes=(True, False, True),
                                              disable_rotations=True, disable_sliders=True, translation_limits=lim,
                                              position=(goal_m[0], 0.0, goal_m[1]), depth_test=False)
-        for name, color, text in (("/start", START_COLOR, "A (start)"), ("/goal", GOAL_COLOR, "B (goal)")):
+        for name, color in (("/start", START_COLOR), ("/goal", GOAL_COLOR)):
             s.add_icosphere(f"{name}/marker", radius=2.5, color=color, subdivisions=2, cast_shadow=False)
+        self._guide = None  # the best-glide label's position, kept until the label exists
+        self._bar = None  # the colour bar's range and place, likewise
+        if details:
+            self.add_details()
+
+    def add_details(self) -> None:
+        """Labels, distance ticks and the Robird (idempotent)."""
+        if self.robird is not None:
+            return
+        s = self.scene
+        start_m, goal_m = self._span
+        for name, text in (("/start", "A (start)"), ("/goal", "B (goal)")):
             s.add_label(f"{name}/label", text, position=(3.0, 0.0, 4.0), anchor="bottom-left")
+        self.guide_label = s.add_label("/plan/guide_best_glide_label", "best glide through B", visible=False,
+                                       font_screen_scale=0.8, anchor="bottom-left")
+        self.track_label = s.add_label("/log/track_label", "log", visible=False, font_screen_scale=0.8,
+                                       anchor="bottom-left")
+        self.bar_labels = [s.add_label(f"/plan/colour_bar_{k}", "", visible=False, font_screen_scale=0.75,
+                                       anchor="center-left") for k in ("lo", "hi", "title")]
         v, f = load_robird_mesh()
         self.robird = s.add_mesh_simple("/robird", v, f, color=(176, 124, 72), flat_shading=True, side="double",
                                         scale=ROBIRD_SCALE, position=(start_m[0], -2.0, start_m[1]), cast_shadow=False)
+        self._scale_key = None
         self.update_scale(start_m, goal_m)
+        self._show_guide_label()
+        if self._bar is not None:
+            self._show_bar_labels(*self._bar)
 
     # --- helpers ------------------------------------------------------------------------------
 
@@ -497,20 +519,29 @@ class SceneView:
         self._set(self.glides, *geo.glides_merged())
         self._set(self.best, *two_tone(None if result is None else result.best, BEST_RGB, -0.6, dashed_glide=True))
         g = guides.get("best_glide")
-        if g is not None and len(g):
-            self.guide_label.position = tuple(float(v) for v in g[0, 0])
-            self.guide_label.visible = True
-        else:
-            self.guide_label.visible = False
+        self._guide = tuple(float(v) for v in g[0, 0]) if g is not None and len(g) else None
+        self._show_guide_label()
         self._show_colour_bar(result, geo)
         if result is not None:
-            self.update_scale(result.scenario.start_m, result.scenario.goal_m)
+            self._span = (tuple(result.scenario.start_m), tuple(result.scenario.goal_m))
+            if self.robird is not None:
+                self.update_scale(*self._span)
         return geo
+
+    def _show_guide_label(self) -> None:
+        if self.guide_label is None:
+            return
+        if self._guide is not None:
+            self.guide_label.position = self._guide
+            self.guide_label.visible = True
+        elif self.guide_label.visible:
+            self.guide_label.visible = False
 
     def _show_colour_bar(self, result, geo: PathGeometry) -> None:
         """The energy colour bar left of the span, over the upper half of the framed height."""
         if result is None or geo.n_paths < 2 or not geo.energy_range_J[1] > geo.energy_range_J[0]:
             self._set(self.colour_bar, None)
+            self._bar = None
             for lab in self.bar_labels:
                 if lab.visible:
                     lab.visible = False
@@ -522,6 +553,10 @@ class SceneView:
         h0, h1 = 0.45 * top, 0.9 * top
         lo, hi = geo.energy_range_J
         self._set(self.colour_bar, *colour_bar(lo, hi, x, h0, h1))
+        self._bar = (lo, hi, x, h0, h1, top, span)
+        self._show_bar_labels(*self._bar)
+
+    def _show_bar_labels(self, lo, hi, x, h0, h1, top, span) -> None:
         for lab, text, h in zip(self.bar_labels, (f"{lo:.0f} J", f"{hi:.0f} J", "energy of each path"),
                                 (h0, h1, h1 + 0.08 * top)):
             lab.text = text
@@ -536,6 +571,8 @@ class SceneView:
         """A log's track, dashed (every other segment): measured, not a planned route."""
         dashed = None if segs is None else segs[::2]
         self._set(self.track, dashed)
+        if self.track_label is None:
+            self.add_details()
         if segs is not None and len(segs):
             self.track_label.text = label
             self.track_label.position = tuple(float(v) for v in segs[-1, 1])
@@ -544,6 +581,7 @@ class SceneView:
             self.track_label.visible = False
 
     def show_robird(self, result, cand, t_s: float, scale: float = ROBIRD_SCALE) -> None:
+        self.add_details()
         pose = robird_pose(result, cand, t_s)
         if pose is None:
             self.robird.visible = False

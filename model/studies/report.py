@@ -71,7 +71,8 @@ def make_surface_figure(surface: EnergySurface) -> go.Figure:
                         subplot_titles=[f"{p} power" for p in surface.powers], horizontal_spacing=0.02)
     for i, p in enumerate(surface.powers):
         e = surface.energy(p)
-        fig.add_trace(go.Surface(x=surface.thrusts, y=surface.pitches_rad, z=e, colorscale="Viridis", showscale=False,
+        # one colour axis for every panel: the same colour is the same energy, read off one colour bar
+        fig.add_trace(go.Surface(x=surface.thrusts, y=surface.pitches_rad, z=e, coloraxis="coloraxis",
                                  name=p, hovertemplate="throttle %{x:.3f}<br>pitch %{y:.3f} rad<br>%{z:.1f} J<extra></extra>"),
                       row=1, col=i + 1)
         for opt, symbol, label in ((surface.optimum.get(p), "diamond", "grid optimum"),
@@ -79,14 +80,18 @@ def make_surface_figure(surface: EnergySurface) -> go.Figure:
             if opt is None:
                 continue
             fig.add_trace(go.Scatter3d(x=[opt.thrust], y=[opt.pitch_rad], z=[opt.energy_J], mode="markers",
-                                       marker=dict(size=6, color=_colour(p), symbol=symbol), name=f"{p} {label}",
+                                       marker=dict(size=11, color=_colour(p), symbol=symbol,
+                                                   line=dict(color="black", width=2)), name=f"{p} {label}",
                                        hovertemplate=(f"{label}<br>throttle {opt.thrust:.3f}<br>pitch {opt.pitch_rad:.4f} rad"
                                                       f"<br>{opt.energy_J:.1f} J<extra></extra>")),
                           row=1, col=i + 1)
         scene = "scene" if i == 0 else f"scene{i + 1}"
-        fig.layout[scene].update(xaxis_title="throttle [-]", yaxis_title="pitch [rad]", zaxis_title="energy [J]")
+        # the camera a little farther out: the default one cut the surfaces' near corner and the z ticks
+        fig.layout[scene].update(xaxis_title="throttle [-]", yaxis_title="pitch [rad]", zaxis_title="energy [J]",
+                                 camera=dict(eye=dict(x=1.7, y=1.7, z=1.1)))
     fig.update_layout(title=f"Climb energy over pitch and throttle ({_scenario_title(surface.scenario)})",
-                      height=520, margin=dict(l=10, r=10, t=80, b=10), showlegend=False)
+                      height=640, margin=dict(l=20, r=20, t=90, b=30), showlegend=False,
+                      coloraxis=dict(colorscale="Viridis", colorbar=dict(title=dict(text="energy [J]"), len=0.75)))
     return fig
 
 

@@ -279,68 +279,6 @@ def test_uploads_in_a_row_each_load_and_a_rejection_stays_visible(tab, tmp_path)
     assert not tab.errors, tab.errors
 
 
-def test_reload_and_save_load_bring_the_scenario_back(browser, dashboard, tmp_path, shots):
-    """A reload restores the tab's scenario (browser storage); a saved file loads into another browser
-    (opened at 1280 x 720, where the layout is checked and the small screenshot taken)."""
-    first = open_tab(browser, dashboard, accept_downloads=True)
-    other = None
-    try:
-        page, s = first.page, first.session
-        type_value(page, "B x [m]", "280")
-        type_value(page, "B altitude [m]", "60")
-        choose(page, "Power model", "quadratic")
-        page.get_by_role("tab", name="Model").click()
-        choose(page, "Coefficient set", "calibrated")
-        wait_until(lambda: s.inputs.coef_set == "calibrated" and s.inputs.power == "quadratic"
-                   and s.inputs.goal_m == (280.0, 60.0), what="scenario set")
-        cl1 = round(s.coef_sets["calibrated"].climb.CL1 * 1.2, 3)
-        type_value(page, "CL1 (climb)", f"{cl1}")
-        wait_until(lambda: s.inputs.params.climb.CL1 == pytest.approx(cl1), what="override")
-        first.settle()
-        want = s.inputs
-        wait_until(lambda: first.app._stored and json.loads(first.app._stored)["goal_m"] == [280.0, 60.0], 10,
-                   "scenario stored in the browser")
-        first = reload_tab(first, dashboard)
-        # restored at once, or (a page busy unpacking answers late) just after the defaults went up
-        wait_until(lambda: first.session.inputs.goal_m == want.goal_m, 20, "the scenario restored")
-        first.settle()
-        got = first.session.inputs
-        for f in ("start_m", "goal_m", "power", "coef_set", "params", "n_pitch", "n_thrust"):
-            assert getattr(got, f) == getattr(want, f), f
-        assert gui_input(first.page, "B x [m]").input_value() == "280"
-        assert gui_input(first.page, "Power model").input_value() == "quadratic"
-        # save to a file, load it in another browser (a fresh context: no storage)
-        page = first.page
-        page.get_by_role("tab", name="Save").click()
-        wait_text(page, r"Scenario restored")
-        with page.expect_download() as dl:
-            page.get_by_role("button", name="Save scenario (JSON)").click()
-        path = tmp_path / dl.value.suggested_filename
-        dl.value.save_as(path)
-        doc = json.loads(path.read_text())
-        assert doc["goal_m"] == [280.0, 60.0] and doc["coefficient_set"] == "calibrated"
-        other = open_tab(browser, dashboard, viewport={"width": 1280, "height": 720})
-        assert other.session.inputs.goal_m == (300.0, 50.0), "a fresh browser starts on the defaults"
-        _check_1280x720(other, shots)
-        other.page.get_by_role("tab", name="Save").click()
-        up = other.page.locator(f"[id='file_upload_{other.app.panels.load_scenario._impl.uuid}']")
-        up.set_input_files(str(path))
-        wait_until(lambda: other.session.inputs.goal_m == (280.0, 60.0), 30, "scenario loaded")
-        other.settle()
-        for f in ("goal_m", "power", "coef_set", "params"):
-            assert getattr(other.session.inputs, f) == getattr(want, f), f
-        assert other.session.frame.result.scenario.goal_m == (280.0, 60.0)
-        assert gui_input(other.page, "B altitude [m]").input_value() == "60"
-        assert not first.errors and not other.errors, (first.errors, other.errors)
-        # back to the defaults in the first browser (it keeps its storage for later tests otherwise)
-        page.get_by_role("button", name="Reset to the defaults").click()
-        wait_until(lambda: first.session.inputs.goal_m == (300.0, 50.0), what="defaults")
-    finally:
-        close_tab(first)
-        if other is not None:
-            close_tab(other)
-
-
 def _check_1280x720(wide, shots) -> None:
     """At 1280 x 720 the scene keeps at least half the width with both panels open, A and B on it."""
     page = wide.page
@@ -371,5 +309,67 @@ def test_layout_at_1024x768_collapses_the_plots(browser, dashboard):
         close_tab(small)
 
 
-def test_no_page_errors_in_the_shared_tab(tab):
-    assert not tab.errors, tab.errors
+def test_reload_and_save_load_bring_the_scenario_back(tab, browser, dashboard, tmp_path, shots):
+    """A reload restores the tab's scenario (browser storage); a saved file loads into another browser
+    (opened at 1280 x 720, where the layout is checked and the small screenshot taken). Last in the
+    module: it reloads the shared tab."""
+    assert not tab.errors, tab.errors  # what the shared tab saw until here
+    first = tab
+    other = None
+    from model.flight.presets import DEFAULT_PRESET, preset_names
+
+    other_set = next(n for n in preset_names() if n != DEFAULT_PRESET)
+    try:
+        page, s = first.page, first.session
+        page.get_by_role("tab", name="Plan").click()
+        type_value(page, "B x [m]", "280")
+        type_value(page, "B altitude [m]", "60")
+        choose(page, "Power model", "quadratic")
+        page.get_by_role("tab", name="Model").click()
+        choose(page, "Coefficient set", other_set)
+        wait_until(lambda: s.inputs.coef_set == other_set and s.inputs.power == "quadratic"
+                   and s.inputs.goal_m == (280.0, 60.0), what="scenario set")
+        cl1 = round(s.coef_sets[other_set].climb.CL1 * 1.2, 3)
+        type_value(page, "CL1 (climb)", f"{cl1}")
+        wait_until(lambda: s.inputs.params.climb.CL1 == pytest.approx(cl1), what="override")
+        first.settle()
+        want = s.inputs
+        wait_until(lambda: first.app._stored and json.loads(first.app._stored)["goal_m"] == [280.0, 60.0], 10,
+                   "scenario stored in the browser")
+        first = reload_tab(first, dashboard)
+        # restored at once, or (a page busy unpacking answers late) just after the defaults went up
+        wait_until(lambda: first.session.inputs.goal_m == want.goal_m, 20, "the scenario restored")
+        first.settle()
+        got = first.session.inputs
+        for f in ("start_m", "goal_m", "power", "coef_set", "params", "n_pitch", "n_thrust"):
+            assert getattr(got, f) == getattr(want, f), f
+        assert gui_input(first.page, "B x [m]").input_value() == "280"
+        assert gui_input(first.page, "Power model").input_value() == "quadratic"
+        # save to a file, load it in another browser (a fresh context: no storage)
+        page = first.page
+        page.get_by_role("tab", name="Save").click()
+        wait_text(page, r"Scenario restored")
+        with page.expect_download() as dl:
+            page.get_by_role("button", name="Save scenario (JSON)").click()
+        path = tmp_path / dl.value.suggested_filename
+        dl.value.save_as(path)
+        doc = json.loads(path.read_text())
+        assert doc["goal_m"] == [280.0, 60.0] and doc["coefficient_set"] == other_set
+        other = open_tab(browser, dashboard, viewport={"width": 1280, "height": 720})
+        assert other.session.inputs.goal_m == (300.0, 50.0), "a fresh browser starts on the defaults"
+        _check_1280x720(other, shots)
+        other.page.get_by_role("tab", name="Save").click()
+        up = other.page.locator(f"[id='file_upload_{other.app.panels.load_scenario._impl.uuid}']")
+        up.set_input_files(str(path))
+        wait_until(lambda: other.session.inputs.goal_m == (280.0, 60.0), 30, "scenario loaded")
+        other.settle()
+        for f in ("goal_m", "power", "coef_set", "params"):
+            assert getattr(other.session.inputs, f) == getattr(want, f), f
+        assert other.session.frame.result.scenario.goal_m == (280.0, 60.0)
+        assert gui_input(other.page, "B altitude [m]").input_value() == "60"
+        assert not first.errors and not other.errors, (first.errors, other.errors)
+        page.get_by_role("button", name="Reset to the defaults").click()
+        wait_until(lambda: first.session.inputs.goal_m == (300.0, 50.0), what="defaults")
+    finally:
+        if other is not None:
+            close_tab(other)
