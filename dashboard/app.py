@@ -768,7 +768,7 @@ class ClientApp:
         try:
             log = load_log(content, name=name)
         except ImportError:
-            self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.loader).")
+            self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.load_log).")
             return
         except (ValueError, OverflowError, MemoryError, RecursionError) as exc:  # LogError names file, column, row
             msg = _one_line(exc)

@@ -101,7 +101,7 @@ def test_figures_of_nothing_are_empty_but_valid():
 
 
 def test_study_figures_come_from_model_report(small):
-    from model.studies import all_studies as studies
+    import model.studies as studies
 
     thrust = studies.thrust_study(small.scenario, small.params, refine=False)
     fig = _valid(F.make_thrust_study_figure(thrust))
@@ -267,7 +267,8 @@ def test_live_sensitivity_text(result):
     f = Frame(version=3, inputs=Inputs(params=changed), result=r2, baseline=result)
     text = P.format_live_sensitivity(f, "seed-2018", base)
     assert "climb CL1 +30.0 %" in text and f"{result.best.energy_J:.1f}" in text and f"{r2.best.energy_J:.1f}" in text
-    assert "Move a coefficient slider" in P.format_live_sensitivity(Frame(version=1, inputs=Inputs(), result=result),
+    assert "Move a coefficient slider" in P.format_live_sensitivity(Frame(version=1, inputs=Inputs(coef_set="seed-2018", params=base),
+                                                                          result=result),
                                                                     "seed-2018", base)
 
 

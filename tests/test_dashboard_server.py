@@ -366,7 +366,7 @@ def test_downloads_read_back(result):
 
 
 def test_findings_badge_counts_and_escapes(result):
-    assert "checks passed" in P.format_badge(result)
+    assert "checks passed" in P.format_badge(dataclasses.replace(result, findings=[]))
     r = dataclasses.replace(result, findings=[Finding("climb", "drag-negative", "Cd < 0 at <pitch> 0.3"),
                                               Finding(None, "optimum-on-grid-edge", "the optimum sits on the edge")])
     b = P.format_badge(r)

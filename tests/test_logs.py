@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+import types
 
 import numpy as np
 import pytest
 
-from model.logs.loader import FIELDS, LogError, SegmentOptions, load_log, parse_mapping, parse_units
+from model.logs import FIELDS, READERS, LogError, SegmentOptions, load_log, parse_mapping, parse_units
 
 HEADER = "time_s,ground_speed_m_s,altitude_m,pitch_rad,throttle"
 
@@ -57,6 +60,14 @@ def test_bytes_source_with_comments_and_optional_columns(tmp_path):
     log = load_log(text.encode(), name="upload.csv")
     assert log.name == "upload.csv" and log.has_power
     assert log.data["voltage_V"].iloc[0] == pytest.approx(11.1) and "airspeed_m_s" in log.data
+
+
+def test_ekf_wind_columns_are_optional_canonical_columns(tmp_path):
+    hdr = HEADER + ",wind_n_m_s,XKF2.VWE"
+    text = hdr + "\n" + "\n".join(r + ",-2.5,1.0" for r in _rows(10)) + "\n"
+    log = load_log(text.encode(), name="wind.csv")
+    assert log.data["wind_n_m_s"].iloc[0] == pytest.approx(-2.5) and log.data["wind_e_m_s"].iloc[-1] == pytest.approx(1.0)
+    assert log.mapping["wind_e_m_s"] == "XKF2.VWE" and log.units["wind_n"] == "m/s"
 
 
 def test_explicit_mapping_and_units_convert_to_si(tmp_path):
@@ -221,9 +232,10 @@ def test_huge_file_is_refused_before_reading(tmp_path):
 
 
 def test_not_a_csv_file(tmp_path):
-    binary = tmp_path / "log.bin"
+    # .bin is a DataFlash log now (tests/test_autopilot_logs.py): binary content under another suffix is still refused as CSV
+    binary = tmp_path / "log.dat"
     binary.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR" * 10)
-    assert "log.bin" in _err(binary, "not a CSV file")
+    assert "log.dat" in _err(binary, "not a CSV file")
     text = tmp_path / "notes.txt"
     text.write_text("This is a flight report and not a table.\nIt has no delimiters\n")
     _err(text, "does not look like CSV")
@@ -252,6 +264,34 @@ def test_parse_helpers():
     assert parse_units("time=us,speed=kmh,throttle=%,pitch=degrees") == {"time": "us", "speed": "km/h",
                                                                           "throttle": "percent", "pitch": "deg"}
     assert parse_mapping(None) == {} and set(FIELDS) >= {"time", "speed", "altitude", "pitch", "throttle"}
+
+
+def test_the_suffix_picks_the_reader_and_anything_else_is_csv(tmp_path, monkeypatch):
+    calls = []
+    fake = types.ModuleType("fake_reader")
+    fake.read = lambda source, **kw: calls.append((source, kw)) or "a FlightLog"
+    monkeypatch.setitem(sys.modules, "fake_reader", fake)
+    monkeypatch.setitem(READERS, ".fake", "fake_reader:read")
+    p = tmp_path / "flight.FAKE"
+    p.write_bytes(b"\x00 not csv")
+    assert load_log(p, columns="time=TimeUS", units="time=us", rate_hz=20.0) == "a FlightLog"
+    (source, kw), = calls
+    assert source == p and kw["columns"] == {"time": "TimeUS"} and kw["units"] == {"time": "us"} and kw["rate_hz"] == 20.0
+    assert load_log(b"\x00", name="upload.fake") == "a FlightLog"  # an upload: the suffix of its name
+    # other suffixes and nameless uploads are CSV
+    text = "\n".join([HEADER] + _rows(30)) + "\n"
+    other = tmp_path / "flight.log"
+    other.write_text(text)
+    assert load_log(other).rows_read == 30
+    assert load_log(text.encode()).name == "<upload>"
+    assert len(calls) == 2
+
+
+def test_importing_the_package_loads_nothing_heavy():
+    code = ("import sys, model.logs; from model.logs import load_log, FlightLog, FIELDS; "
+            "print('pandas' in sys.modules, 'scipy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "False"]
 
 
 # --------------------------------------------------------------------------------------------------

@@ -11,13 +11,14 @@ from hypothesis import strategies as st
 from model.flight.params import Params, Wind
 from model.planning.planner import (CANDIDATE_STATUSES, Grid, PlanCancelled, Scenario, evaluate_candidates, plan,
                                     refine_plan)
+from model.planning.scenario import SEED_2018_GRID
 
 SMALL = Grid(n_pitch=7, n_thrust=5)
 
 
 @pytest.fixture(scope="module")
 def default_plan():
-    return plan(Scenario(), Params())
+    return plan(Scenario(grid=SEED_2018_GRID), Params())
 
 
 def test_default_plan_arrives_within_tolerance(default_plan):
@@ -88,7 +89,7 @@ def test_mirror_with_wind_needs_the_wind_mirrored_too():
     b = plan(dataclasses.replace(sc, goal_m=(-300.0, 50.0)), Params(wind=Wind(x_m_s=3.0)), refine=False)
     assert b.best.energy_J == pytest.approx(a.best.energy_J, rel=1e-9)
     # and a headwind costs more than a calm day
-    assert a.best.energy_J > plan(sc, refine=False).best.energy_J
+    assert a.best.energy_J > plan(sc, Params(), refine=False).best.energy_J
 
 
 @settings(max_examples=10, deadline=None)
@@ -205,12 +206,13 @@ def _counting(limit):
     return should_stop, calls
 
 
-def test_should_stop_never_true_changes_nothing(default_plan):
+def test_should_stop_never_true_changes_nothing():
     stop, calls = _counting(10**9)
+    free = plan(Scenario(), Params())
     r = plan(Scenario(), Params(), should_stop=stop)
     assert len(calls) > 5, "asked between the batched integrator calls"
-    assert r.best.energy_J == default_plan.best.energy_J
-    assert r.refined.candidate.energy_J == default_plan.refined.candidate.energy_J
+    assert r.best.energy_J == free.best.energy_J
+    assert r.refined.candidate.energy_J == free.refined.candidate.energy_J
 
 
 @pytest.mark.parametrize("limit", [1, 3, 12])
@@ -221,7 +223,7 @@ def test_should_stop_cancels_the_plan_between_integrator_calls(limit):
     assert len(calls) == limit, "stops at the first True, calls nothing more"
 
 
-def test_should_stop_cancels_the_refinement(default_plan):
+def test_should_stop_cancels_the_refinement():
     r = plan(Scenario(), Params(), refine=False)
     stop, calls = _counting(2)
     with pytest.raises(PlanCancelled):

@@ -17,8 +17,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from model.flight.presets import DEFAULT_PRESET
-
 from browser_helpers import (JS_STOPWATCH, ROOT, choose, close_tab, gui_input, node_on_screen, node_visible, open_tab,
                       save_current_screenshot, slider_root, stopwatch, type_value, wait_text, wait_until)
 
@@ -314,8 +312,9 @@ def test_fit_adds_a_coefficient_set(tab):
     page.get_by_role("tab", name="Model").click()
     assert gui_input(page, "Coefficient set").input_value() == name
     # back to the seed's set for the rest of the tests
-    choose(page, "Coefficient set", DEFAULT_PRESET)
-    wait_until(lambda: s.inputs.coef_set == DEFAULT_PRESET, what="default set back")
+    start = tab.app.app.start_set  # the set the test server starts on
+    choose(page, "Coefficient set", start)
+    wait_until(lambda: s.inputs.coef_set == start, what="starting set back")
     tab.settle()
 
 
@@ -364,13 +363,13 @@ def test_sensitivity_study_table_and_tornado(tab):
     # dragging one coefficient shows the same effect live against the unchanged set
     page.get_by_role("tab", name="Model").click()
     _click_slider(page, "CL2 (glide)", 0.7)
-    wait_until(lambda: s.inputs.params.glide.CL2 != s.coef_sets[DEFAULT_PRESET].glide.CL2, what="CL2 moved")
+    wait_until(lambda: s.inputs.params.glide.CL2 != s.coef_sets[tab.app.app.start_set].glide.CL2, what="CL2 moved")
     tab.settle()
     page.get_by_role("tab", name="Sensitivity").click()
-    wait_text(page, rf"Changed against \*{{0,2}}{DEFAULT_PRESET}\*{{0,2}}: glide CL2 [+-]\d")
+    wait_text(page, rf"Changed against \*{{0,2}}{tab.app.app.start_set}\*{{0,2}}: glide CL2 [+-]\d")
     page.get_by_role("tab", name="Model").click()
     page.get_by_role("button", name="Reset glide coefficients").click()
-    wait_until(lambda: s.inputs.params.glide == s.coef_sets[DEFAULT_PRESET].glide, what="glide reset")
+    wait_until(lambda: s.inputs.params.glide == s.coef_sets[tab.app.app.start_set].glide, what="glide reset")
     tab.settle()
 
 

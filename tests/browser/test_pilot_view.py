@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import shutil
 import time
 from pathlib import Path
@@ -38,6 +39,12 @@ def tab(browser, dashboard):
 def _forward(cam) -> np.ndarray:
     f = np.asarray(cam.look_at, float) - np.asarray(cam.position, float)
     return f / np.linalg.norm(f)
+
+
+def _badge(result) -> str:
+    """The findings badge's text the page must show for ``result``."""
+    n = len(result.findings)
+    return r"physical checks passed" if n == 0 else rf"\b{n} findings?\b"
 
 
 def _best_path_is_orange(page) -> int:
@@ -201,7 +208,10 @@ def test_result_badge_mission_summary_and_key(tab, monkeypatch):
     from model.flight.checks import Finding
 
     page, s = tab.page, tab.session
-    wait_text(page, r"physical checks passed")
+    tab.settle()
+    wait_text(page, _badge(s.frame.result))
+    for f in s.frame.result.findings:  # the physical checks' own messages, whatever they find
+        wait_text(page, re.escape(f.message[:60]))
     wait_text(page, r"flights per charge")
     wait_text(page, r"physical floor m g dh \*{0,2}\d+\.\d J")
     assert node_visible(page, "/plan/colour_bar") and node_visible(page, "/plan/glides")
@@ -223,7 +233,7 @@ def test_result_badge_mission_summary_and_key(tab, monkeypatch):
     type_value(page, "B altitude [m]", "50")
     wait_until(lambda: s.inputs.goal_m == (300.0, 50.0), what="goal back")
     tab.settle()
-    wait_text(page, r"physical checks passed")
+    wait_text(page, _badge(s.frame.result))
     # the surface says what its grey cells are
     page.get_by_role("tab", name="Surface").click()
     wait_until(lambda: page.locator(".js-plotly-plot .annotation-text", has_text="no feasible path").count() > 0, 30,
@@ -287,7 +297,8 @@ def _check_1280x720(wide, shots) -> None:
     assert r["width"] >= 640, f"canvas {r['width']:.0f} px of 1280"
     for node in ("/start", "/goal"):
         assert on_canvas(page, node_on_screen(page, node), margin=5), node
-    wait_text(page, r"physical checks passed")
+    wide.settle()
+    wait_text(page, _badge(wide.session.frame.result))
     assert page.get_by_role("tab", name="Result").is_visible()
     assert page.get_by_role("button", name="Frame A and B").is_visible()
     dismiss_all(page)
@@ -316,9 +327,9 @@ def test_reload_and_save_load_bring_the_scenario_back(tab, browser, dashboard, t
     assert not tab.errors, tab.errors  # what the shared tab saw until here
     first = tab
     other = None
-    from model.flight.presets import DEFAULT_PRESET, preset_names
+    from model.flight.presets import preset_names
 
-    other_set = next(n for n in preset_names() if n != DEFAULT_PRESET)
+    other_set = next(n for n in preset_names() if n != dashboard.start_set)
     try:
         page, s = first.page, first.session
         page.get_by_role("tab", name="Plan").click()
