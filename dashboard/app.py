@@ -130,6 +130,7 @@ class ClientApp:
         self.fits: dict[str, Any] = {}
         self._plots_built = False
         self._late_restore = None
+        self._built = threading.Event()  # controls built and wired
         inputs, restored = self._initial_inputs()
         with client.atomic():
             self.scene = SceneView(client.scene, inputs.start_m, inputs.goal_m, details=False)
@@ -155,6 +156,7 @@ class ClientApp:
             if self.session.frame is not None:
                 self._draw_text(self.session.frame)
         self._wire()
+        self._built.set()
         if restored:
             self._said_restored()
         if self.session.logs and inputs.log is None:
@@ -608,6 +610,7 @@ class ClientApp:
         Figures are rebuilt only when what they show changed, and each goes out in its own message
         after the scene, so the paths are never held up by them; a newer input stops the rest.
         """
+        self._built.wait(30.0)  # the first details may come before the controls exist
         p, r, s = self.panels, frame.result, self.session
         if p is None:
             return

@@ -96,9 +96,14 @@ def wait_until(cond: Callable[[], Any], timeout: float = 20.0, what: str = "cond
     raise AssertionError(f"timed out waiting for {what}")
 
 
+def _label(page, label: str):
+    """The GUI label that starts with ``label`` ("Power model", not "Surface power model")."""
+    return page.locator("label").filter(has_text=re.compile(rf"^\s*{re.escape(label)}")).first
+
+
 def gui_input(page, label: str):
     """The text/number input in the row of the GUI control labelled ``label``."""
-    lab = page.locator("label", has_text=label).first
+    lab = _label(page, label)
     return lab.locator("xpath=ancestor::div[contains(@class,'Flex-root')][1]").locator("input:not([type=hidden])").first
 
 
@@ -110,7 +115,7 @@ def type_value(page, label: str, text: str) -> None:
 
 
 def slider_root(page, label: str):
-    fid = page.locator("label", has_text=label).first.get_attribute("for")
+    fid = _label(page, label).get_attribute("for")
     return page.locator(f"[id='{fid}']")
 
 

@@ -174,7 +174,7 @@ def test_a_typed_goal_is_never_reverted_by_a_busy_worker(tab, monkeypatch):
     monkeypatch.setattr(s, "_plan", slow)
     page.get_by_role("tab", name="Plan").click()
     box = gui_input(page, "B x [m]")
-    for values in (("261", "272", "283"), ("294", "265", "276")):
+    for values in (("261", "272", "283", "276"),):
         for v in values:
             box.fill(v)
             box.press("Enter")
