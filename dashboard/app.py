@@ -182,7 +182,7 @@ class ClientApp:
 
         reader = threading.Thread(target=read, name="dashboard-storage", daemon=True)
         reader.start()
-        reader.join(0.15)
+        reader.join(0.05)
         if reader.is_alive():
             self._late_restore = reader, box
             return base, False
