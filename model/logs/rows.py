@@ -16,6 +16,7 @@ from typing import Callable
 
 import numpy as np
 
+from model.flight.input_bounds import shown
 from model.logs.flight_log import LogError
 from model.logs.schema import FIELDS, UNITS, Column
 
@@ -78,7 +79,7 @@ def check_time_gaps(rows: Rows, max_gap_s: float) -> None:
     gaps = np.flatnonzero(np.diff(t) > max_gap_s)
     if gaps.size:
         i = int(gaps[0])
-        raise LogError(f"{rows.label}: column {rows.source('time')!r}: time gap of {t[i + 1] - t[i]:.3g} s between "
+        raise LogError(f"{rows.label}: column {shown(rows.source('time'))}: time gap of {t[i + 1] - t[i]:.3g} s between "
                        f"{rows.ref(i)} and {rows.ref(i + 1)} (limit {max_gap_s:g} s, max_gap_s); split the log at the gap")
 
 
@@ -90,8 +91,8 @@ def check_values(rows: Rows) -> None:
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             src, unit, _ = columns[key]
-            shown = values[key][i] / (UNITS[FIELDS[key].kind][unit] or 1.0)  # in the file's unit
-            raise LogError(f"{rows.label}: column {src!r} {rows.ref(i)}: {what} ({shown:.6g} {unit})"
+            in_file_unit = values[key][i] / (UNITS[FIELDS[key].kind][unit] or 1.0)
+            raise LogError(f"{rows.label}: column {shown(src)} {rows.ref(i)}: {what} ({in_file_unit:.6g} {unit})"
                            + (f"; {hint}" if hint else ""))
 
     with np.errstate(invalid="ignore"):  # an empty cell is NaN: it compares False, and must do so quietly
@@ -121,7 +122,7 @@ def drop_outside_common_span(rows: Rows) -> None:
             continue
         ok = ~np.isnan(v)
         if ok.sum() < 2:
-            raise LogError(f"{rows.label}: column {rows.source(k)!r} has {'no value' if not ok.any() else 'a single value'}; "
+            raise LogError(f"{rows.label}: column {shown(rows.source(k))} has {'no value' if not ok.any() else 'a single value'}; "
                            "a log needs a time series in every used column")
         first_t = max(first_t, t[ok][0])
         last_t = min(last_t, t[ok][-1])
@@ -144,5 +145,5 @@ def check_column_gaps(rows: Rows, max_gap_s: float) -> None:
             i = int(big[0])
             kept = np.flatnonzero(ok)
             r0, r1 = int(kept[i]), int(kept[i + 1])
-            raise LogError(f"{rows.label}: column {rows.source(k)!r}: no value from {rows.ref(r0 + 1)} to "
+            raise LogError(f"{rows.label}: column {shown(rows.source(k))}: no value from {rows.ref(r0 + 1)} to "
                            f"{rows.ref(r1 - 1)} ({tv[i + 1] - tv[i]:.3g} s without a sample; limit {max_gap_s:g} s, max_gap_s)")

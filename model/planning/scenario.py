@@ -16,7 +16,19 @@ from model.flight.power import POWER_KINDS, PowerModel, make_power_model
 if TYPE_CHECKING:  # numpy is imported where used, so building the CLI's parser stays free of it
     import numpy as np
 
-__all__ = ["Grid", "Scenario", "validate_scenario", "SEED_2018_PITCH_RANGE_RAD", "SEED_2018_GRID"]
+__all__ = ["Grid", "Scenario", "validate_scenario", "SEED_2018_PITCH_RANGE_RAD", "SEED_2018_GRID", "MAX_COORDINATE_M",
+           "MAX_AIRSPEED_M_S", "MAX_GRID_CANDIDATES"]
+
+#: Largest |x| or |altitude| of a start or goal [m]: 10,000 km; the planner's flat 2D world ends
+#: long before, and such numbers are slips (and unreadable in messages).
+MAX_COORDINATE_M = 1e7
+#: Most climb candidates of a grid, n_pitch x n_thrust: a 100 x 100 grid plans in about 5 s and
+#: 0.4 GB here (the integrator keeps each run's steps for its dense output); 400 x 400 took 70 s and
+#: 3.4 GB. The refinement resolves the optimum far finer than any grid.
+MAX_GRID_CANDIDATES = 10_000
+#: Fastest initial airspeed [m/s]: the bound of the airframe's top speed (a stooping peregrine
+#: reaches about 90 m/s).
+MAX_AIRSPEED_M_S = 150.0
 
 #: The climb pitches of the seed's grid (and of this project's default before the stall-wide grid) [rad].
 SEED_2018_PITCH_RANGE_RAD = (-0.4, 0.4)
@@ -29,14 +41,14 @@ class Grid:
     Attributes
     ----------
     n_pitch : int
-        Number of pitches, >= 1.
+        Number of pitches, 1 to 400; n_pitch x n_thrust at most :data:`MAX_GRID_CANDIDATES`.
     pitch_range_rad : (float, float)
         Lowest and highest climb pitch [rad]; also the range of the maximum climb slope. The default
         spans minus to plus the default stall angle, all a climb from level flight can fly (it starts
         at alpha = pitch, so a higher pitch starts stalled), in steps of 0.04 rad; the seed's grid was
         -0.4 to 0.4 rad (:data:`SEED_2018_PITCH_RANGE_RAD`), whose nodes are all on this one.
     n_thrust : int
-        Number of throttles, >= 1.
+        Number of throttles, 1 to 400.
     thrust_range : (float, float)
         Lowest and highest throttle in [0, 1] [-]; the highest sets the maximum climb slope.
     """
@@ -124,9 +136,12 @@ def validate_scenario(s: Scenario, params: Params | None = None) -> Scenario:
         if len(pt) != 2:
             raise ValueError(f"{name}: expected (x, altitude), got {pt!r}")
         for v in pt:
-            finite_float(name, v)
+            if abs(finite_float(name, v)) > MAX_COORDINATE_M:
+                raise ValueError(f"{name}: coordinates within +-{MAX_COORDINATE_M:g} m, got {v:.6g}")
     if finite_float("airspeed_m_s", s.airspeed_m_s) <= 0:
         raise ValueError(f"airspeed_m_s: must be > 0, got {s.airspeed_m_s!r}")
+    if s.airspeed_m_s > MAX_AIRSPEED_M_S:
+        raise ValueError(f"airspeed_m_s: at most {MAX_AIRSPEED_M_S:g} m/s, got {s.airspeed_m_s:.6g}")
     if s.power not in POWER_KINDS:
         raise ValueError(f"power: expected one of {', '.join(POWER_KINDS)}, got {s.power!r}")
     finite_float("cubic_a2_W", s.cubic_a2_W)
@@ -134,6 +149,8 @@ def validate_scenario(s: Scenario, params: Params | None = None) -> Scenario:
         raise ValueError(f"tol_m: must be > 0, got {s.tol_m!r}")
     if finite_float("max_time_s", s.max_time_s) <= 0:
         raise ValueError(f"max_time_s: must be > 0, got {s.max_time_s!r}")
+    if s.max_time_s < 1e-9:  # a first step that short underflows the Rosenbrock matrix
+        raise ValueError(f"max_time_s: at least 1e-09 s, got {s.max_time_s!r}")
     g = s.grid
     for name in ("n_pitch", "n_thrust"):
         n = getattr(g, name)
@@ -141,6 +158,9 @@ def validate_scenario(s: Scenario, params: Params | None = None) -> Scenario:
             raise ValueError(f"grid.{name}: must be an integer >= 1, got {n!r}")
         if n > 400:
             raise ValueError(f"grid.{name}: at most 400, got {n!r}")
+    if g.n_pitch * g.n_thrust > MAX_GRID_CANDIDATES:
+        raise ValueError(f"grid: at most {MAX_GRID_CANDIDATES:,} candidates (n_pitch x n_thrust), got "
+                         f"{g.n_pitch} x {g.n_thrust} = {g.n_pitch * g.n_thrust:,}")
     plo, phi = (finite_float("grid.pitch_range_rad", v) for v in g.pitch_range_rad)
     tlo, thi = (finite_float("grid.thrust_range", v) for v in g.thrust_range)
     if plo > phi:
@@ -151,8 +171,9 @@ def validate_scenario(s: Scenario, params: Params | None = None) -> Scenario:
         raise ValueError(f"grid.thrust_range: low {tlo} is above high {thi}")
     if not (0.0 <= tlo and thi <= 1.0):
         raise ValueError(f"grid.thrust_range: throttle must lie within [0, 1], got ({tlo}, {thi})")
-    if (g.n_pitch > 1 and plo == phi) or (g.n_thrust > 1 and tlo == thi):
-        raise ValueError("grid: a range with several points must have low < high")
+    for name, n, lo, hi in (("pitch_range_rad", g.n_pitch, plo, phi), ("thrust_range", g.n_thrust, tlo, thi)):
+        if n > 1 and lo == hi:
+            raise ValueError(f"grid.{name}: a range with several points must have low < high, got ({lo}, {hi})")
     glo, ghi = (finite_float("glide_pitch_range_rad", v) for v in s.glide_pitch_range_rad)
     if not (-math.pi / 2 < glo < ghi < math.pi / 2):
         raise ValueError(f"glide_pitch_range_rad: need -pi/2 < low < high < pi/2, got ({glo}, {ghi})")
