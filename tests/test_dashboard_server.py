@@ -205,6 +205,40 @@ def test_a_dropdown_value_not_among_its_options_is_refused(raw):
     assert "<img" not in tab.panels.warnings_md.content and "&lt;img" in tab.panels.warnings_md.content
 
 
+def test_an_exception_in_a_callback_becomes_a_notification(raw, monkeypatch):
+    import dashboard.app as dash_app
+
+    client, tab = raw
+
+    def boom(content, name=None):
+        raise OverflowError("cannot convert float infinity to integer")
+
+    monkeypatch.setattr(dash_app, "load_log", boom)
+    tab._guard("Upload", lambda: tab.upload("tiny.csv", b"time_s\n0\n"))
+    wait_until(lambda: any(n["title"] == "Log rejected" and "infinity" in n["body"] for n in client.notifications()),
+               20, "the loader's OverflowError as a notification")
+    assert "Log rejected" in tab.panels.log_status.content
+    tab._guard("Something", lambda: {}["missing"])
+    wait_until(lambda: any(n["title"] == "Something failed" and "KeyError" in n["body"]
+                           for n in client.notifications()), 20, "any exception as a notification")
+
+
+def test_file_names_are_escaped_wherever_they_are_shown(raw):
+    client, tab = raw
+    name = "<img src=x onerror=alert(1)>glide.csv"
+    tab.upload(name, b"time_s,ground_speed_m_s\n0,twelve\n")
+    status = tab.panels.log_status.content
+    assert "Log rejected" in status and "<img" not in status and "&lt;img" in status
+    tab.upload(name, b"x" * (tab_max_upload() + 1))
+    assert "<img" not in tab.panels.log_status.content
+
+
+def tab_max_upload() -> int:
+    from dashboard.session import MAX_UPLOAD_BYTES
+
+    return MAX_UPLOAD_BYTES
+
+
 def test_closing_the_tab_cancels_its_plan(server):
     """A plan that would never end stops at the planner's next check once its tab closes."""
     client, tab = _connect(server)

@@ -42,7 +42,10 @@ class Tab:
         return path
 
 
-def open_tab(browser, app, timeout: float = 90.0, viewport: dict | None = None, accept_downloads: bool = False) -> Tab:
+def open_tab(browser, app, timeout: float = 90.0, viewport: dict | None = None, accept_downloads: bool = False,
+             settle: bool = True) -> Tab:
+    """A new browser context (fresh storage) on the app; waits for the first paths and, with ``settle``,
+    for the plots and lists too."""
     before = set(app.clients)
     ctx = browser.new_context(viewport=viewport or VIEWPORT, accept_downloads=accept_downloads)
     page = ctx.new_page()
@@ -62,7 +65,8 @@ def open_tab(browser, app, timeout: float = 90.0, viewport: dict | None = None, 
         time.sleep(0.02)
     assert new, "the page did not connect"
     tab = Tab(page=page, app=app.clients[max(new)], errors=errors, first_paths_s=first_paths_s)
-    tab.settle(timeout)
+    if settle:
+        tab.settle(timeout)
     return tab
 
 

@@ -47,23 +47,31 @@ def _badge(result) -> str:
     return r"physical checks passed" if n == 0 else rf"\b{n} findings?\b"
 
 
-def _best_path_is_orange(page) -> int:
-    """Orange pixels around a few points along the best path's climb."""
-    return sum(int(is_orange(pixels_around(page, *segment_on_screen(page, "/plan/best", k))).sum()) for k in (6, 10, 14))
+def _best_path_is_orange(tab) -> int:
+    """Orange pixels around a quarter, a half and three quarters along the best path's climb (its glide
+    is a lighter orange)."""
+    from dashboard.scene import candidate_segments
+
+    n = len(candidate_segments(tab.session.frame.result.best)[0])
+    return sum(int(is_orange(pixels_around(tab.page, *segment_on_screen(tab.page, "/plan/best", k))).sum())
+               for k in sorted({max(0, int(n * f)) for f in (0.25, 0.5, 0.75)}))
 
 
 def test_fresh_tabs_in_a_row_all_show_the_orange_best_path(browser):
     """On a freshly started server (the first tab after start went grey most often) several new tabs
-    each draw the best path orange: per-vertex colours on the server, orange pixels in the page."""
+    each draw the best path orange: per-vertex colours on the server, orange pixels in the page. The
+    last one opens at 1024 x 768, where the plot panel starts on its rail."""
     from dashboard.app import DashboardApp
     from dashboard.scene import BEST_RGB, linear_u8
 
     app = DashboardApp(host="127.0.0.1", port=0, environment_map=False, logs=[])
     times = []
+    sizes = [None, None, {"width": 1024, "height": 768}]
     try:
-        for k in range(3):
-            t = open_tab(browser, app)
+        for k, size in enumerate(sizes):
+            t = open_tab(browser, app, viewport=size, settle=False)
             try:
+                assert t.session.wait_idle(60, details=False)
                 times.append(t.first_paths_s)
                 scene = t.app.scene
                 best = np.asarray(scene.best.colors).reshape(-1, 3)
@@ -72,9 +80,11 @@ def test_fresh_tabs_in_a_row_all_show_the_orange_best_path(browser):
                 lines = np.asarray(scene.lines.colors).reshape(-1, 3)
                 assert lines.shape[0] == np.asarray(scene.lines.points).reshape(-1, 3).shape[0]
                 assert len(np.unique(lines, axis=0)) > 10, "paths in many energy colours, crosses in black"
+                if size is not None:
+                    _check_1024x768(t)
                 dismiss_all(t.page)
                 t.page.wait_for_timeout(300)
-                assert _best_path_is_orange(t.page) > 0, f"tab {k + 1}: the best path is not orange on screen"
+                assert _best_path_is_orange(t) > 0, f"tab {k + 1}: the best path is not orange on screen"
                 assert not t.errors, t.errors
             finally:
                 close_tab(t)
@@ -101,7 +111,7 @@ def test_side_view_is_locked_and_frame_after_orbit_shows_a_and_b(tab):
     wait_until(lambda: np.linalg.norm(np.asarray(cam.look_at) - look0) > 1.0, 10, "the view panned")
     page.mouse.move(r["x"] + 0.5 * r["width"], r["y"] + 0.5 * r["height"])
     page.mouse.wheel(0, -400)
-    page.wait_for_timeout(600)
+    page.wait_for_timeout(300)
     f = _forward(cam)
     assert abs(f[1]) > 0.999, f"locked side view turned oblique: forward {f}"
     # the 3D orbit: the same drag now turns the view
@@ -116,15 +126,15 @@ def test_side_view_is_locked_and_frame_after_orbit_shows_a_and_b(tab):
     page.mouse.up()
     wait_until(lambda: abs(_forward(cam)[1]) < 0.99, 10, "the orbit turned the view")
     page.mouse.wheel(0, 600)
-    page.wait_for_timeout(600)
+    page.wait_for_timeout(300)
     # Frame A and B: one click shows A and B from the side again
     page.get_by_role("button", name="Frame A and B").click()
     wait_until(lambda: abs(_forward(cam)[1]) > 0.999, 10, "framed from the side")
-    page.wait_for_timeout(800)
+    page.wait_for_timeout(500)
     for node in ("/start", "/goal"):
         assert on_canvas(page, node_on_screen(page, node), margin=5), f"{node} not on screen after Frame A and B"
     assert np.allclose(np.asarray(cam.up_direction) / np.linalg.norm(cam.up_direction), (0, 0, 1), atol=1e-3)
-    assert _best_path_is_orange(page) > 0, "the scene is drawn (not blank) after framing"
+    assert _best_path_is_orange(tab) > 0, "the scene is drawn (not blank) after framing"
     page.get_by_text("3D orbit (else side view)").click()
     wait_until(lambda: app.camera.locked, 10, "side view locked again")
     s.wait_idle(30)
@@ -306,18 +316,14 @@ def _check_1280x720(wide, shots) -> None:
     save_current_screenshot(page, shots, "dashboard-1280x720.png")  # ROBIRD_UPDATE_SCREENSHOT=1 refreshes assets/
 
 
-def test_layout_at_1024x768_collapses_the_plots(browser, dashboard):
-    small = open_tab(browser, dashboard, viewport={"width": 1024, "height": 768})
-    try:
-        page = small.page
-        wait_until(lambda: canvas_rect(page)["width"] >= 512, 20, "the plot panel collapsed to its rail")
-        for node in ("/start", "/goal"):
-            wait_until(lambda n=node: on_canvas(page, node_on_screen(page, n), margin=5), 10, f"{node} on screen")
-        assert page.get_by_role("tab", name="Result").is_visible()
-        assert page.get_by_role("tab", name="Velocity").count() > 0  # one click on the rail brings the plots
-        assert not small.errors, small.errors
-    finally:
-        close_tab(small)
+def _check_1024x768(small) -> None:
+    """At 1024 x 768 the plot panel collapses to its rail and the scene keeps more than half the width."""
+    page = small.page
+    wait_until(lambda: canvas_rect(page)["width"] >= 512, 30, "the plot panel collapsed to its rail")
+    for node in ("/start", "/goal"):
+        wait_until(lambda n=node: on_canvas(page, node_on_screen(page, n), margin=5), 10, f"{node} on screen")
+    assert page.get_by_role("tab", name="Result").is_visible()
+    assert page.get_by_role("tab", name="Velocity").count() > 0  # one click on the rail brings the plots
 
 
 def test_reload_and_save_load_bring_the_scenario_back(tab, browser, dashboard, tmp_path, shots):
