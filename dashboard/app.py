@@ -49,6 +49,7 @@ from dashboard.panels import (
     format_badge,
     format_candidate,
     format_cheapest,
+    format_findings,
     format_legend,
     format_live_sensitivity,
     format_log,
@@ -584,6 +585,7 @@ class ClientApp:
     def _draw_text(self, frame: Frame) -> None:
         p, r = self.panels, frame.result
         p.set_text(p.badge, format_badge(r))
+        p.set_text(p.findings, format_findings(r))
         p.set_text(p.result_md, format_result(frame))
         key = None if r is None else (id(r), id(r.refined))
         if key != self._shown.get("mission"):

@@ -34,6 +34,7 @@ __all__ = [
     "format_power",
     "format_result",
     "format_badge",
+    "format_findings",
     "format_mission",
     "format_warnings",
     "format_candidate",
@@ -154,7 +155,7 @@ _BADGE = ('<div style="display:inline-block;padding:2px 9px;border-radius:10px;f
 
 def format_badge(result) -> str:
     """The physical checks' findings (``PlanResult.findings``) as a badge (HTML): 'checks passed' when
-    there are none, else 'N findings' followed by each one's mode and message."""
+    there are none, else 'N findings' (listed by :func:`format_findings` below the result)."""
     if result is None:
         return _BADGE.format(bg="#868e96", title="no plan yet", text="no plan yet")
     findings = list(getattr(result, "findings", []) or [])
@@ -162,13 +163,23 @@ def format_badge(result) -> str:
         return _BADGE.format(bg="#2f9e44", title="no physical check found a problem with this set or plan",
                              text="&#10003; physical checks passed")
     n = len(findings)
-    head = _BADGE.format(bg="#e8590c", title=html.escape(f"{n} finding{'s' if n != 1 else ''} of the physical checks"),
+    return _BADGE.format(bg="#e8590c", title=html.escape(f"{n} finding{'s' if n != 1 else ''} of the physical checks, "
+                                                          "listed below the result"),
                          text=f"&#9888; {n} finding{'s' if n != 1 else ''}")
+
+
+def format_findings(result, limit: int = 20) -> str:
+    """Each finding's mode, message and code (HTML, escaped), under the result; empty without findings."""
+    findings = list(getattr(result, "findings", []) or []) if result is not None else []
+    if not findings:
+        return ""
     items = "".join(
         f"<li><b>{html.escape(str(f.mode or 'plan'))}</b> {html.escape(str(f.message)[:400])} "
-        f"<small style='color:#868e96'>({html.escape(str(f.code)[:60])})</small></li>" for f in findings[:20])
-    more = f"<li>... and {n - 20} more</li>" if n > 20 else ""
-    return f"{head}<ul style='margin:4px 0 0 0;padding-left:18px;font-size:0.85em'>{items}{more}</ul>"
+        f"<small style='color:#868e96'>({html.escape(str(f.code)[:60])})</small></li>" for f in findings[:limit])
+    more = f"<li>... and {len(findings) - limit} more</li>" if len(findings) > limit else ""
+    n = len(findings)
+    return (f"<div style='font-size:0.85em'><b>{n} finding{'s' if n != 1 else ''} of the physical checks</b>"
+            f"<ul style='margin:2px 0 0 0;padding-left:18px'>{items}{more}</ul></div>")
 
 
 def format_mission(row, battery_Wh: float | None = None) -> str:
@@ -373,6 +384,7 @@ class Panels:
             self.badge = gui.add_html(format_badge(None))
             self.result_md = gui.add_markdown("*Planning ...*")
             self.mission_md = gui.add_markdown("")
+            self.findings = gui.add_html("")
             self.warnings_md = gui.add_markdown("")
         with self.result_panel.add_tab("Key"):
             self.legend = gui.add_html(format_legend(None))

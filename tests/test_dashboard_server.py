@@ -403,9 +403,12 @@ def test_findings_badge_counts_and_escapes(result):
     assert "checks passed" in P.format_badge(dataclasses.replace(result, findings=[]))
     r = dataclasses.replace(result, findings=[Finding("climb", "drag-negative", "Cd < 0 at <pitch> 0.3"),
                                               Finding(None, "optimum-on-grid-edge", "the optimum sits on the edge")])
-    b = P.format_badge(r)
-    assert "2 findings" in b and "drag-negative" in b and "&lt;pitch&gt;" in b and "<pitch>" not in b
+    assert "2 findings" in P.format_badge(r)
+    listed = P.format_findings(r)
+    assert "drag-negative" in listed and "&lt;pitch&gt;" in listed and "<pitch>" not in listed
+    assert "the optimum sits on the edge" in listed and "<b>plan</b>" in listed
     assert "1 finding<" in P.format_badge(dataclasses.replace(result, findings=r.findings[:1]))
+    assert P.format_findings(dataclasses.replace(result, findings=[])) == ""
 
 
 def test_mission_summary_text_comes_from_the_studies(result):
