@@ -9,7 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from model.flight.params import Params, Wind
-from model.planning.planner import CANDIDATE_STATUSES, Grid, Scenario, evaluate_candidates, plan
+from model.planning.planner import (CANDIDATE_STATUSES, Grid, PlanCancelled, Scenario, evaluate_candidates, plan,
+                                    refine_plan)
 from model.planning.scenario import SEED_2018_GRID
 
 SMALL = Grid(n_pitch=7, n_thrust=5)
@@ -220,3 +221,47 @@ def test_a_phase_time_too_short_to_step_is_refused():
 
     with pytest.raises(ValueError, match="max_time_s"):
         validate_scenario(Scenario(max_time_s=5e-324))
+
+
+# --------------------------------------------------------------------------------------------------
+# cooperative cancellation (should_stop)
+
+
+def _counting(limit):
+    """A should_stop that returns True from its ``limit``-th call on, counting every call."""
+    calls = []
+
+    def should_stop():
+        calls.append(1)
+        return len(calls) >= limit
+    return should_stop, calls
+
+
+def test_should_stop_never_true_changes_nothing():
+    stop, calls = _counting(10**9)
+    free = plan(Scenario(), Params())
+    r = plan(Scenario(), Params(), should_stop=stop)
+    assert len(calls) > 5, "asked between the batched integrator calls"
+    assert r.best.energy_J == free.best.energy_J
+    assert r.refined.candidate.energy_J == free.refined.candidate.energy_J
+
+
+@pytest.mark.parametrize("limit", [1, 3, 12])
+def test_should_stop_cancels_the_plan_between_integrator_calls(limit):
+    stop, calls = _counting(limit)
+    with pytest.raises(PlanCancelled):
+        plan(Scenario(), Params(), should_stop=stop)
+    assert len(calls) == limit, "stops at the first True, calls nothing more"
+
+
+def test_should_stop_cancels_the_refinement():
+    r = plan(Scenario(), Params(), refine=False)
+    stop, calls = _counting(2)
+    with pytest.raises(PlanCancelled):
+        refine_plan(r, should_stop=stop)
+    assert refine_plan(r, should_stop=lambda: False).candidate.energy_J <= r.best.energy_J
+
+
+def test_should_stop_must_be_callable():
+    with pytest.raises(ValueError, match="should_stop"):
+        plan(Scenario(), Params(), should_stop=True)
