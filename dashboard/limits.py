@@ -19,10 +19,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["Limit", "LIMITS", "coefficient_range", "coefficient_limit", "MAX_GRID"]
+__all__ = ["Limit", "LIMITS", "coefficient_range", "coefficient_limit", "MAX_GRID", "MAX_REACH_CELLS"]
 
 #: Largest grid a tab may ask for (pitches, throttles): the plan stays well under a second.
 MAX_GRID = (61, 41)
+#: Largest reach map a tab may ask for (cells along x, cells in altitude): one plan per cell, about
+#: 10-20 ms each here on the default grid, so 1,200 cells take 15-30 s in the background.
+MAX_REACH_CELLS = (40, 30)
 
 
 @dataclass(frozen=True)
@@ -103,6 +106,22 @@ LIMITS: dict[str, Limit] = {
     "fly_t": Limit("Robird along best path [%]", 0.0, 100.0, 0.5),
     "robird_scale": Limit("Robird size [x real]", 1.0, 80.0, 1.0),
     "study_pct": Limit("Change [+- %]", 5.0, 60.0, 5.0),
+    # constraints every plan respects (issue 13)
+    "min_altitude_m": Limit("Min. altitude [m]", 0.0, 3000.0, 0.5),
+    "min_arrival_m_s": Limit("Min. arrival airspeed [m/s] (0: none)", 0.0, 25.0, 0.1, hard_hi=40.0),
+    # the leg on the map (issue 11): home, B by heading or position, wind by direction
+    "home_lat_deg": Limit("Home latitude [deg]", -89.9, 89.9, 1e-6),
+    "home_lon_deg": Limit("Home longitude [deg]", -180.0, 180.0, 1e-6),
+    "home_alt_amsl_m": Limit("Home ground [m AMSL]", -450.0, 9000.0, 0.1),
+    "heading_deg": Limit("Heading A->B [deg, true]", 0.0, 360.0, 0.1),
+    "goal_lat_deg": Limit("B latitude [deg]", -89.9, 89.9, 1e-6),
+    "goal_lon_deg": Limit("B longitude [deg]", -180.0, 180.0, 1e-6),
+    "goal_alt_m": Limit("B altitude [m]", -450.0, 12000.0, 0.1),
+    "wind_speed_m_s": Limit("Wind speed [m/s]", 0.0, 15.0, 0.1, hard_hi=30.0),
+    "wind_from_deg": Limit("Wind from [deg, true]", 0.0, 360.0, 1.0),
+    # the reach map (issue 12)
+    "reach_nx": Limit("Reach cells along x", 4, MAX_REACH_CELLS[0], 1, integer=True),
+    "reach_nh": Limit("Reach cells in altitude", 3, MAX_REACH_CELLS[1], 1, integer=True),
 }
 
 _COEF_UNITS = {"Cd1": "-", "Cd2": "1/rad", "CL1": "-", "CL2": "1/rad", "CdL": "-", "F_N": "N"}

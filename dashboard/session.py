@@ -44,6 +44,7 @@ from model.flight.presets import DEFAULT_PRESET, get_preset, preset_names
 from model.planning.planner import Grid, PlanCancelled, PlanResult, Scenario, plan, refine_plan
 
 from dashboard.figures import LogOverlay
+from dashboard.leg import LegInputs, leg_of, plane_params, wind_of
 
 __all__ = ["Inputs", "Frame", "Session", "View", "PlanCache", "MAX_UPLOAD_BYTES", "MAX_LOGS", "DEFAULT_GRID",
            "PLAN_TIME_LIMIT_S", "JOB_TIME_LIMIT_S"]
@@ -118,12 +119,28 @@ class Inputs:
     segment: int = 0
     #: draw every feasible path (else the best, and the inspected one, only)
     show_all: bool = True
+    #: lowest altitude any path may fly [m] (above the datum: home's ground on the map)
+    min_altitude_m: float = Scenario().min_altitude_m
+    #: least airspeed at B [m/s]; 0 sets no limit
+    min_arrival_m_s: float = 0.0
+    #: the leg on the map and the wind by direction (:mod:`dashboard.leg`)
+    leg: LegInputs = LegInputs()
 
     def scenario(self) -> Scenario:
         grid = dataclasses.replace(DEFAULT_GRID, n_pitch=int(self.n_pitch), n_thrust=int(self.n_thrust))
         return Scenario(start_m=tuple(map(float, self.start_m)), goal_m=tuple(map(float, self.goal_m)),
                         airspeed_m_s=float(self.airspeed_m_s), power=self.power, cubic_a2_W=float(self.cubic_a2_W),
-                        grid=grid, tol_m=float(self.tol_m))
+                        grid=grid, tol_m=float(self.tol_m), min_altitude_m=float(self.min_altitude_m),
+                        min_arrival_airspeed_m_s=float(self.min_arrival_m_s) if self.min_arrival_m_s > 0 else None)
+
+    def plan_params(self, params: Params | None = None) -> Params:
+        """The parameters planned with: ``params`` (default this tab's) with the wind along the heading
+        when the wind is given by direction."""
+        return plane_params(self, params)
+
+    def geo_leg(self):
+        """The leg on the map (a :class:`model.planning.geo.GeoLeg`), None when it is not on the map."""
+        return leg_of(self)
 
 
 @dataclass
@@ -143,6 +160,8 @@ class Frame:
     plan_ms: float = math.nan
     t_input: float = math.nan  # perf_counter() when the newest input arrived
     stale: Callable[[], bool] = lambda: False  # a newer input is waiting: the view may stop drawing details
+    leg: Any = None  # model.planning.geo.GeoLeg of the inputs, when the leg is on the map
+    crosswind: Any = None  # model.planning.wind.CrosswindReport of the flown path, when the wind is by direction
 
 
 def _now(v: Any) -> Any:
@@ -384,7 +403,9 @@ class Session:
         frame = Frame(version=version, inputs=inputs, result=None, t_input=t_input)
         try:
             scenario = inputs.scenario()
-            key = (scenario, inputs.params)
+            params = inputs.plan_params()
+            frame.leg = inputs.geo_leg()
+            key = (scenario, params)
             shared = self.plan_cache.get(key) if self.plan_cache is not None else None
             if self._plan_cache is not None and self._plan_cache[0] == key:
                 frame.result = self._plan_cache[1]
@@ -394,7 +415,7 @@ class Session:
                 self._plan_cache = (key, shared)
             else:
                 # the grid first (what the paths need); its continuous refinement right after the paths are out
-                frame.result = self._call(self._plan, scenario, inputs.params, refine=self._refine is None)
+                frame.result = self._call(self._plan, scenario, params, refine=self._refine is None)
                 frame.new_plan = True
                 self._plan_cache = (key, frame.result)
                 if self.plan_cache is not None:
@@ -412,6 +433,7 @@ class Session:
         frame.plan_ms = (t1 - t0) * 1e3 if frame.new_plan else 0.0
         if frame.result is not None and inputs.selected is not None:
             frame.selected = frame.result.nearest_candidate(*inputs.selected)
+        self._crosswind(inputs, frame)
         self.view.render(frame)
         t2 = time.perf_counter()
         with self._cond:
@@ -431,6 +453,7 @@ class Session:
                 if self._closed:
                     raise
                 frame.error = f"the refinement took longer than {self.plan_time_limit_s:.0f} s and was stopped"
+            self._crosswind(inputs, frame)
             self.view.render(frame)
             rec["refine_ms"] = (time.perf_counter() - t2) * 1e3
         # Details wait until the inputs rest for ``details_delay_s``: the browser paints the new paths
@@ -451,6 +474,18 @@ class Session:
         rec["details_ms"] = (time.perf_counter() - t2) * 1e3
         return frame
 
+    def _crosswind(self, inputs: Inputs, frame: Frame) -> None:
+        """The crab and crosswind along the flown path (``model.planning.wind.crosswind_report``)."""
+        frame.crosswind = None
+        if frame.result is None or frame.error or not inputs.leg.wind_by_direction:
+            return
+        from model.planning.wind import crosswind_report
+
+        try:
+            frame.crosswind = crosswind_report(frame.result, wind_of(inputs), float(inputs.leg.heading_deg))
+        except ValueError as exc:
+            frame.error = str(exc)
+
     def _baseline(self, inputs: Inputs, frame: Frame) -> None:
         """The plan with the chosen set's own coefficients, when the sliders moved away from them."""
         if frame.result is None or frame.error:
@@ -459,7 +494,7 @@ class Session:
         if base == inputs.params:
             frame.baseline = frame.result
             return
-        key = (inputs.scenario(), base)
+        key = (inputs.scenario(), inputs.plan_params(base))
         if self._baseline_cache is None or self._baseline_cache[0] != key:
             try:
                 self._baseline_cache = (key, self._call(self._plan, key[0], base, refine=False))
@@ -475,7 +510,7 @@ class Session:
             return
         from model.studies.thrust import thrust_study
 
-        key = (inputs.scenario(), inputs.params)
+        key = (inputs.scenario(), inputs.plan_params())
         if self._thrust_cache is None or self._thrust_cache[0] != key:
             try:
                 self._thrust_cache = (key, thrust_study(key[0], key[1], refine=False))
