@@ -63,6 +63,7 @@ from dashboard.persist import STORAGE_KEY, scenario_from_json, scenario_json
 from dashboard.scene import SceneView, frame_camera, track_segments
 from dashboard.session import (
     JOB_TIME_LIMIT_S,
+    MAX_AUTOPILOT_UPLOAD_BYTES,
     MAX_LOGS,
     MAX_UPLOAD_BYTES,
     Frame,
@@ -71,6 +72,7 @@ from dashboard.session import (
     Session,
     default_segment,
     load_log,
+    upload_is_autopilot_log,
 )
 from dashboard.studies import study_api, summarize
 
@@ -148,7 +150,8 @@ class ClientApp:
             time.sleep(0.005)
         client.flush()
         with client.atomic():
-            panels = Panels(client.gui, inputs, list(self.session.coef_sets), MAX_UPLOAD_BYTES / 2**20, MAX_LOGS)
+            panels = Panels(client.gui, inputs, list(self.session.coef_sets), MAX_UPLOAD_BYTES / 2**20, MAX_LOGS,
+                            autopilot_cap_mb=MAX_AUTOPILOT_UPLOAD_BYTES / 2**20)
             self._build_plot_panel(client.gui)
         with self._text_lock:
             self.panels = panels
@@ -759,19 +762,24 @@ class ClientApp:
             self.panels.log_status.content = text
 
     def upload(self, name: str, content: bytes) -> None:
-        """Check an uploaded CSV with the model's loader; a bad one is said in the Logs tab and a
-        notification, never a crash."""
+        """Check an uploaded log (CSV, or an autopilot log: .bin, .log, .tlog, .ulg) with the model's
+        loader; a bad one is said in the Logs tab and a notification, never a crash."""
         shown = md_escape(name, 80)
-        if len(content) > MAX_UPLOAD_BYTES:
-            msg = (f"{name[:80]}: {len(content) / 2**20:.1f} MB is over the {MAX_UPLOAD_BYTES / 2**20:.0f} MB "
-                   "limit for uploaded logs; cut the log to the flights you need.")
+        autopilot = upload_is_autopilot_log(name, content)
+        cap = MAX_AUTOPILOT_UPLOAD_BYTES if autopilot else MAX_UPLOAD_BYTES
+        if len(content) > cap:
+            kind = "autopilot logs" if autopilot else "uploaded CSV logs"
+            hint = ("; load a longer log with robird dashboard --log FILE (read from disk)" if autopilot
+                    else "; cut the log to the flights you need")
+            msg = (f"{name[:80]}: {len(content) / 2**20:.1f} MB is over the {cap / 2**20:.0f} MB "
+                   f"limit for {kind}{hint}.")
             self._log_status(f"**Refused** {shown}: {len(content) / 2**20:.1f} MB is over the "
-                             f"{MAX_UPLOAD_BYTES / 2**20:.0f} MB limit.")
+                             f"{cap / 2**20:.0f} MB limit for {kind}.")
             self.notify("Upload refused", msg)
             return
         self._log_status(f"Checking {shown} ...")
         try:
-            log = load_log(content, name=name)
+            log = load_log(content, name=name, max_bytes=cap)
         except ImportError:
             self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.load_log).")
             return
@@ -805,15 +813,17 @@ class ClientApp:
         """Replace this tab's scenario (keeping its logs and view choices) and set every control on it."""
         s, p = self.session, self.panels
         keep = {"log": s.inputs.log, "segment": s.inputs.segment, "surface_power": s.inputs.surface_power}
-        s.modify(lambda i: dataclasses.replace(inputs, **keep))
-        latest = s.inputs
+        latest = dataclasses.replace(inputs, **keep)
+        # the controls first, the session after: the page gets the new values before the plan drawn for
+        # them (its "update #N"); the other way round a plan from the shared cache could overtake them
         with self.client.atomic():
             p.set_options(p.coef_set, list(s.coef_sets), latest.coef_set)
             p.set_points(latest.start_m, latest.goal_m)
             p.set_flight(latest)
-            p.recentre_coefficients(latest.params, s.base_params())
+            p.recentre_coefficients(latest.params, s.base_params(latest))
             p.set_airframe(latest.params)
             self.scene.set_handles(latest.start_m, latest.goal_m)
+        s.modify(lambda i: latest)
         self.camera.frame(latest.start_m, latest.goal_m)
 
     def run_fit(self) -> None:

@@ -50,6 +50,8 @@ __all__ = [
 NO_CANDIDATE = "(none: best only)"
 #: The seed's one-at-a-time change (Table 4.3): the coefficient sliders mark it on both sides.
 SEED_STEP_PCT = 30.0
+#: What the log upload's file chooser offers: CSV and the autopilot formats ``model.logs.load_log`` reads.
+UPLOAD_MIME_TYPES = "text/csv,.csv,.bin,.log,.tlog,.ulg"
 _MD_SPECIAL = re.compile(r"([\\`*\[\]|])")  # links, images, code, emphasis and table cells
 
 
@@ -374,7 +376,8 @@ class Panels:
     finds controls by attribute and every range in :data:`dashboard.limits.LIMITS`.
     """
 
-    def __init__(self, gui, inputs, coef_sets: list[str], upload_cap_mb: float, max_logs: int = 4):
+    def __init__(self, gui, inputs, coef_sets: list[str], upload_cap_mb: float, max_logs: int = 4,
+                 autopilot_cap_mb: float = 64.0):
         self.gui = gui
         L = LIMITS
         # the result in a panel of its own, docked above the controls: it stays on screen whatever tab
@@ -464,10 +467,12 @@ class Panels:
             self.study_md = gui.add_markdown("*No study yet: press the button (every power model, refined optimum).*")
             self.study_table = gui.add_html("")
         with tabs.add_tab("Logs"):
-            self.upload = gui.add_upload_button("Upload a flight log (CSV)", mime_type="text/csv,.csv")
+            self.upload = gui.add_upload_button("Upload a flight log", mime_type=UPLOAD_MIME_TYPES)
             gui.add_markdown(f"<small>CSV in the canonical or a known export format, at most {upload_cap_mb:.0f} MB; "
-                             f"a tab keeps its last {max_logs} logs. The browser says *uploaded* when the file "
-                             "arrived; the check follows below.</small>")
+                             f"ArduPilot DataFlash (.bin, .log), MAVLink telemetry (.tlog) or PX4 ULog (.ulg), at "
+                             f"most {autopilot_cap_mb:.0f} MB (the upload is held in memory; longer logs: "
+                             f"<code>robird dashboard --log FILE</code>). A tab keeps its last {max_logs} logs. The "
+                             "browser says *uploaded* when the file arrived; the check follows below.</small>")
             self.log_status = gui.add_markdown("")
             self.log_pick = gui.add_dropdown("Overlaid log", ["(none)"], initial_value="(none)")
             self.segment = gui.add_dropdown("Segment", ["(none)"], initial_value="(none)")

@@ -46,11 +46,20 @@ from model.planning.planner import Grid, PlanCancelled, PlanResult, Scenario, pl
 from dashboard.figures import LogOverlay
 from dashboard.leg import LegInputs, leg_of, plane_params, wind_of
 
-__all__ = ["Inputs", "Frame", "Session", "View", "PlanCache", "MAX_UPLOAD_BYTES", "MAX_LOGS", "DEFAULT_GRID",
+__all__ = ["Inputs", "Frame", "Session", "View", "PlanCache", "MAX_UPLOAD_BYTES", "MAX_AUTOPILOT_UPLOAD_BYTES",
+           "AUTOPILOT_SUFFIXES", "upload_is_autopilot_log", "MAX_LOGS", "DEFAULT_GRID",
            "PLAN_TIME_LIMIT_S", "JOB_TIME_LIMIT_S"]
 
-#: Uploaded logs larger than this are refused (viser holds an upload in memory whole).
+#: Uploaded CSV logs larger than this are refused (viser holds an upload in memory whole).
 MAX_UPLOAD_BYTES = 20 * 1024 * 1024
+#: Uploaded autopilot logs (DataFlash ``.bin``/``.log``, telemetry ``.tlog``, PX4 ``.ulg``) larger than
+#: this are refused: viser holds the upload in memory whole (and the tab copies it once to read it), so
+#: the cap is what a tab can hold, not what the reader can read (``--log`` streams up to 4 GB from
+#: disk). 64 MB is a 15-minute Robird flight with fast IMU logging (about 218 MB per hour, see
+#: the README's *Autopilot logs*), a day of telemetry.
+MAX_AUTOPILOT_UPLOAD_BYTES = 64 * 1024 * 1024
+#: The suffixes of the autopilot formats ``model.logs.load_log`` reads (the content decides, these hint).
+AUTOPILOT_SUFFIXES = (".bin", ".log", ".tlog", ".ulg")
 #: Logs one tab keeps; a further one replaces the oldest (each parsed log holds its arrays in memory).
 MAX_LOGS = 4
 #: A plan (grid or refinement) that runs longer is stopped and reported, never left running.
@@ -568,11 +577,28 @@ class Session:
 # flight logs (through model.logs.load_log / model.logs.identify)
 
 
-def load_log(content: bytes | str, name: str | None = None) -> Any:
-    """Check and load a CSV flight log with the model's loader (raises ``model.logs.LogError``)."""
+def upload_is_autopilot_log(name: str, content: bytes) -> bool:
+    """Whether an upload is an autopilot log (its cap is :data:`MAX_AUTOPILOT_UPLOAD_BYTES`): by its
+    content (``model.logs.detect.detect_format``), else by its suffix; CSV content is CSV whatever its name."""
+    from model.logs.detect import detect_format
+
+    fmt = detect_format(bytes(content[:4096]))
+    if fmt is not None:
+        return fmt != "csv"
+    return str(name).lower().endswith(AUTOPILOT_SUFFIXES)
+
+
+def load_log(content: bytes | str, name: str | None = None, max_bytes: int | None = None) -> Any:
+    """Check and load a flight log (CSV or autopilot) with the model's loader (raises ``model.logs.LogError``).
+
+    ``content`` is an upload's bytes (refused above ``max_bytes``, by default the cap of its kind:
+    :data:`MAX_UPLOAD_BYTES` or :data:`MAX_AUTOPILOT_UPLOAD_BYTES`) or a path (``--log``: the model's
+    own limits, the file is streamed from disk)."""
     from model.logs import load_log as _load
 
-    return _load(content, name=name, max_bytes=MAX_UPLOAD_BYTES)
+    if isinstance(content, (bytes, bytearray)) and max_bytes is None:
+        max_bytes = MAX_AUTOPILOT_UPLOAD_BYTES if upload_is_autopilot_log(name or "", content) else MAX_UPLOAD_BYTES
+    return _load(content, name=name, max_bytes=max_bytes)
 
 
 def default_segment(log: Any) -> int:

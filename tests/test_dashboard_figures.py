@@ -388,6 +388,30 @@ def test_upload_cap_is_documented():
     assert "20 MB" in readme[readme.index("<!-- section:dashboard -->"):readme.index("<!-- /section:dashboard -->")]
 
 
+def test_autopilot_uploads_load_with_their_own_cap():
+    """An upload is an autopilot log by its content (its name only hints), is read by the model's loader
+    like a CSV, and has its own cap, stated in the README's dashboard section."""
+    from dashboard.session import MAX_AUTOPILOT_UPLOAD_BYTES, load_log, upload_is_autopilot_log
+
+    logs = ROOT / "sample_logs"
+    if not (logs / "synthetic_glide_wind.bin").exists():
+        pytest.skip("sample_logs/ has no .bin/.tlog")
+    for name in ("synthetic_glide_wind.bin", "synthetic_glide_wind.tlog"):
+        data = (logs / name).read_bytes()
+        assert upload_is_autopilot_log(name, data) and upload_is_autopilot_log("renamed.csv", data)
+        log = load_log(data, name=name)
+        assert log.name == name and "glide" in {g.mode for g in log.segments()}
+        with pytest.raises(ValueError, match="limit|larger|MB|bytes"):
+            load_log(data, name=name, max_bytes=len(data) - 1)
+    csv = (logs / "synthetic_glide_wind.csv").read_bytes()
+    assert not upload_is_autopilot_log("named.bin", csv)  # CSV content is CSV (and keeps the CSV cap)
+    assert upload_is_autopilot_log("cut.tlog", b"")  # nothing to go by but the name
+    assert MAX_AUTOPILOT_UPLOAD_BYTES == 64 * 1024 * 1024 > MAX_UPLOAD_BYTES
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme[readme.index("<!-- section:dashboard -->"):readme.index("<!-- /section:dashboard -->")]
+    assert "64 MB" in section and ".tlog" in section
+
+
 # --------------------------------------------------------------------------------------------------
 # mesh and CLI
 

@@ -271,7 +271,7 @@ def test_rapid_slider_drag_coalesces(tab, monkeypatch):
 def _upload(page, path: Path) -> None:
     page.get_by_role("tab", name="Logs").click()
     with page.expect_file_chooser() as fc:
-        page.get_by_role("button", name="Upload a flight log (CSV)").click()
+        page.get_by_role("button", name="Upload a flight log").click()
     fc.value.set_files(str(path))
 
 
@@ -346,6 +346,38 @@ def test_upload_broken_and_oversized_logs_are_refused(tab, tmp_path, monkeypatch
     type_value(page, "A altitude [m]", "20")
     wait_until(lambda: s.inputs.start_m == (0.0, 20.0), what="start back")
     tab.settle()
+
+
+AUTOPILOT_LOGS = [ROOT / "sample_logs" / n for n in ("synthetic_glide_wind.bin", "synthetic_glide_wind.tlog")]
+
+
+def test_upload_autopilot_logs_overlays_them(tab):
+    """The sample DataFlash .bin and MAVLink .tlog upload like a CSV (issue 10): each loads through the
+    model's loader and is overlaid (track in the scene, measured velocities on the plot, MAE)."""
+    if not all(p.exists() for p in AUTOPILOT_LOGS):
+        pytest.skip("sample_logs/ has no .bin/.tlog")
+    page, s = tab.page, tab.session
+    page.get_by_role("tab", name="Logs").click()
+    upload = page.locator(f"[id='file_upload_{tab.app.panels.upload._impl.uuid}']")
+    accept = upload.get_attribute("accept") or ""
+    assert all(ext in accept for ext in (".csv", ".bin", ".log", ".tlog", ".ulg")), accept
+    wait_text(page, r"at most 64 MB")  # the cap is stated in the panel
+    for path in AUTOPILOT_LOGS:
+        upload.set_input_files(str(path))
+        wait_until(lambda: s.inputs.log == path.name, 60, f"{path.name} loaded and overlaid")
+        tab.settle()
+        f = s.frame
+        assert f.overlay is not None and f.overlay.name.startswith(path.name), f.overlay
+        assert f.overlay.mode == "glide" and np.isfinite(f.overlay.mae_vx_m_s)
+        assert f.overlay.vx_m_s.size > 10
+        wait_text(page, rf"Loaded\*{{0,2}} {path.name.replace('.', '[.]')}")
+        wait_text(page, rf"Overlay {path.name.replace('.', '[.]')} #\d+ glide")
+        assert node_visible(page, "/log/track")
+        assert path.name in tab.app.scene.track_label.text
+    page.get_by_role("tab", name="Velocity").click()
+    wait_until(lambda: page.locator(".js-plotly-plot .legendtext", has_text="measured vx").count() > 0, 30,
+               "the .tlog's measured velocities on the velocity plot")
+    assert not tab.errors, tab.errors
 
 
 def test_sensitivity_study_table_and_tornado(tab):
