@@ -38,7 +38,7 @@ from typing import Any, Callable, Sequence
 from model.flight.params import Params, load_params
 from model.flight.presets import DEFAULT_PRESET, get_preset, preset_names
 
-from dashboard import downloads
+from dashboard import downloads, plot_guard
 from dashboard import figures as F
 from dashboard.camera import CameraView
 from dashboard.limits import LIMITS, Limit
@@ -74,6 +74,8 @@ from dashboard.session import (
     load_log,
     upload_is_autopilot_log,
 )
+from dashboard.reach import (DEFAULT_REACH_CELLS_DASHBOARD, ReachRunner, format_reach, reach_panel_figure,
+                             reach_request)
 from dashboard.studies import study_api, summarize
 
 __all__ = ["DashboardApp", "ClientApp", "DEFAULT_HOST", "DEFAULT_PORT", "default_log_path", "PLOT_PANEL_WIDTH"]
@@ -85,6 +87,9 @@ DEFAULT_PORT = 8080
 PLOT_PANEL_WIDTH = 300
 _ROOT = Path(__file__).resolve().parent.parent
 _NO_LOG = "(none)"
+REACH_OFF_TEXT = ("<small>Switch the map on to see, for every goal cell of the plane around A and B, the energy of "
+                  "the cheapest plan from A (one plan per cell, in the background; re-planning never waits for "
+                  "it, and it starts again when the inputs change).</small>")
 _MAX_MESSAGE = 300
 
 
@@ -245,6 +250,7 @@ class ClientApp:
                     self.study_note = gui.add_markdown("Run the sensitivity study in the control panel's "
                                                        "*Sensitivity* tab.")
                 self._placeholders[name] = gui.add_markdown("<small>The plot follows the first plan.</small>")
+        self._build_reach_tab(gui)
         self.plot_panel.dock_left()
         self.plot_panel.set_width(PLOT_PANEL_WIDTH)
         self._layout_until = time.monotonic() + 60.0
@@ -267,6 +273,7 @@ class ClientApp:
 
     def _build_plots(self) -> None:
         gui = self.client.gui
+        plot_guard.install(self.client)  # before plotly.js: a plot purged mid-draw must not throw in the page
         with self.plot_tabs["Velocity"]:
             # viser sizes a plot by its width x aspect (the layout's height is ignored): the aspects leave
             # each plot area ~250 px tall inside the figures' fixed margins
@@ -518,6 +525,7 @@ class ClientApp:
         self._click(p.dl_params, lambda: self.download(downloads.params_file(s.inputs.params, s.inputs.coef_set)))
         self._click(p.dl_study_csv, lambda: self.download(downloads.study_csv(self.study)))
         self._click(p.dl_study_html, lambda: self.download(downloads.study_html(self.study, self.study_baseline)))
+        self._wire_reach()
 
     def _upload(self, handle, take: Callable[[str, bytes], None]) -> None:
         """Wire an upload button: this upload's file is read at once (the next one replaces the handle's
@@ -584,6 +592,7 @@ class ClientApp:
         if frame.error and frame.error != self._last_error:
             self.notify("Invalid input", frame.error)
         self._last_error = frame.error
+        self._reach_inputs_changed(frame.inputs)
 
     def _draw_text(self, frame: Frame) -> None:
         p, r = self.panels, frame.result
@@ -638,6 +647,7 @@ class ClientApp:
             self._show_logs(frame)
             self._place_robird(frame)
         self._store(frame.inputs)
+        self._guard("Reach map", lambda: self._reach_follow(frame.inputs))
         sp = frame.inputs.surface_power
         jobs = [
             ("velocity", (r, frame.selected, frame.overlay),
@@ -922,6 +932,120 @@ class ClientApp:
     def close(self) -> None:
         self._fly_stop.set()
         self.session.close()
+        if getattr(self, "reach", None) is not None:
+            self.reach.close()
+
+    # ------------------------------------------------------------------------------------------
+    # the reach map (issue 12): a tab of the plot panel, computed on its own thread (dashboard/reach.py)
+
+    def _build_reach_tab(self, gui) -> None:
+        L = LIMITS
+        nx, nh = DEFAULT_REACH_CELLS_DASHBOARD
+        self._reach_cells = [nx, nh]
+        self._reach_shown: tuple[Any, Any] | None = None  # (request, ReachMap) of the map on screen
+        self._reach_drawn: tuple | None = None  # (map, goal) of the figure sent
+        self.fig_reach = None
+        self.reach_tab = self.plot_panel.add_tab("Reach")
+        with self.reach_tab:
+            self.reach_on = gui.add_checkbox("Map the reach from A", False,
+                                             hint="The cheapest plan from A to every cell of the plane, computed in "
+                                                  "the background and again whenever the inputs change")
+            self.reach_nx = gui.add_slider(L["reach_nx"].label, int(L["reach_nx"].lo), int(L["reach_nx"].hi), 1, nx)
+            self.reach_nh = gui.add_slider(L["reach_nh"].label, int(L["reach_nh"].lo), int(L["reach_nh"].hi), 1, nh)
+            self.reach_progress = gui.add_progress_bar(0.0, visible=False)
+            self.reach_md = gui.add_markdown(REACH_OFF_TEXT)
+        self.reach = ReachRunner(self._reach_progress, self._reach_done, self._reach_stopped)
+
+    def _wire_reach(self) -> None:
+        L = LIMITS
+
+        def cells(axis: int):
+            def apply(v: float) -> None:
+                self._reach_cells[axis] = int(v)
+                self._reach_follow()
+            return apply
+
+        self._choice(self.reach_on, lambda v: self._reach_follow(), lambda: bool(self.reach_on.value))
+        self._number(self.reach_nx, L["reach_nx"], cells(0))
+        self._number(self.reach_nh, L["reach_nh"], cells(1))
+
+    def _reach_request(self, inputs: Inputs):
+        """The map the tab's inputs ask for; None when the map is off or the inputs are invalid."""
+        if not bool(self.reach_on.value):
+            return None
+        try:
+            return reach_request(inputs, *self._reach_cells)
+        except ValueError:
+            return None
+
+    def _reach_inputs_changed(self, inputs: Inputs) -> None:
+        """Every new input: a map of other inputs stops at its next block of cells (it restarts, for the
+        newest inputs, once they rest: :meth:`_reach_follow`)."""
+        if getattr(self, "reach", None) is None:  # the first paths go out before the panels exist
+            return
+        if self.reach.invalidate(self._reach_request(inputs)):
+            self.reach_md.content = "Stopped: the inputs changed. The map follows once they rest."
+
+    def _reach_follow(self, inputs: Inputs | None = None) -> None:
+        """Start the map of the settled inputs unless it is on screen or running (then only B's marker moves)."""
+        inputs = self.session.inputs if inputs is None else inputs
+        req = self._reach_request(inputs)
+        self.reach.invalidate(req)
+        if req is None:
+            self.reach_progress.visible = False
+            if not bool(self.reach_on.value):
+                self.reach_md.content = REACH_OFF_TEXT
+            else:
+                self.reach_md.content = "No map: the inputs are invalid (see the warnings)."
+            return
+        if self._reach_shown is not None and self._reach_shown[0] == req:
+            self._draw_reach(inputs.goal_m)
+            return
+        if self.reach.submit(req):
+            with self.client.atomic():
+                self.reach_progress.value = 0.0
+                self.reach_progress.visible = True
+                self.reach_md.content = (f"Computing the reach map: {req.cells[0] * req.cells[1]} cells, one plan each "
+                                         "...")
+
+    def _reach_progress(self, req, done: int, total: int) -> None:
+        if req != self.reach.running:
+            return
+        with self.client.atomic():
+            self.reach_progress.value = 100.0 * done / max(total, 1)
+            self.reach_md.content = f"Computing the reach map: {done} of {total} cells ..."
+
+    def _reach_done(self, req, reach, err) -> None:
+        self.reach_progress.visible = False
+        if err is not None:
+            msg = _one_line(f"{type(err).__name__}: {err}")
+            self.reach_md.content = f"Reach map failed: {md_escape(msg)}"
+            self.notify("Reach map failed", msg)
+            return
+        self._reach_shown = (req, reach)
+        self._draw_reach(self.session.inputs.goal_m)
+        self.reach_md.content = format_reach(reach)
+
+    def _reach_stopped(self, req) -> None:
+        if not self.reach.busy():
+            self.reach_progress.visible = False
+
+    def _draw_reach(self, goal_m) -> None:
+        """The map on screen with B where the inputs put it (a new figure only when either changed)."""
+        reach = None if self._reach_shown is None else self._reach_shown[1]
+        if reach is None:
+            return
+        key = (id(reach), tuple(goal_m))
+        if key == self._reach_drawn:
+            return
+        fig = reach_panel_figure(reach, goal_m)
+        if self.fig_reach is None:
+            plot_guard.install(self.client)  # idempotent: the first plot of the tab may be this one
+            with self.reach_tab:
+                self.fig_reach = self.client.gui.add_plotly(fig, aspect=1.25)
+        else:
+            self.fig_reach.figure = fig
+        self._reach_drawn = key
 
 
 class _Stopped(RuntimeError):

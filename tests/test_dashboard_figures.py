@@ -413,6 +413,96 @@ def test_autopilot_uploads_load_with_their_own_cap():
 
 
 # --------------------------------------------------------------------------------------------------
+# the reach map (issue 12)
+
+
+def test_reach_request_covers_a_and_b_and_ignores_b_inside_it():
+    from dashboard.reach import REACH_RASTER_M, reach_request
+
+    i = Inputs()
+    r = reach_request(i, 8, 5)
+    (x0, x1), (h0, h1) = r.x_range_m, r.h_range_m
+    for x, h in (i.start_m, i.goal_m):
+        assert x0 < x < x1 and h0 <= h < h1
+    assert x0 % REACH_RASTER_M == 0 and x1 % REACH_RASTER_M == 0 and h0 == i.min_altitude_m
+    assert r.cells == (8, 5) and r.scenario.goal_m == r.scenario.start_m  # B is marked, not planned
+    assert reach_request(dataclasses.replace(i, goal_m=(310.0, 55.0)), 8, 5) == r  # B moved inside the map
+    far = reach_request(dataclasses.replace(i, goal_m=(900.0, 50.0)), 8, 5)
+    assert far != r and far.x_range_m[1] > 900.0
+    assert reach_request(dataclasses.replace(i, start_m=(0.0, 25.0)), 8, 5) != r
+    assert reach_request(dataclasses.replace(i, airspeed_m_s=11.0), 8, 5) != r
+    with pytest.raises(ValueError, match="Reach cells along x"):
+        reach_request(i, 500, 5)
+    with pytest.raises(ValueError, match="Reach cells in altitude"):
+        reach_request(i, 8, 2.5)
+
+
+def test_reach_runner_newest_wins_and_a_replaced_map_stops():
+    from dashboard.reach import ReachRunner, reach_request
+
+    log, done, stopped = [], [], []
+    release = threading.Event()
+
+    def fake_map(scenario, params, should_stop=None, progress=None, cells=(1, 1), **kw):
+        log.append(scenario.start_m)
+        n = cells[0] * cells[1]
+        for k in range(n):
+            if should_stop():
+                return "stopped"
+            progress(k + 1, n)
+            if scenario.start_m[1] == 20.0:
+                release.wait(5.0)  # the first map runs until it is replaced
+        return f"map {scenario.start_m}"
+
+    runner = ReachRunner(lambda req, d, t: None, lambda req, res, err: done.append((req, res, err)),
+                         lambda req: stopped.append(req), reach_fn=fake_map)
+    try:
+        a = reach_request(Inputs(), 4, 3)
+        b = reach_request(Inputs(start_m=(0.0, 30.0)), 4, 3)
+        assert runner.submit(a) and not runner.submit(a)  # the same map is not asked twice
+        wait = time.monotonic() + 5
+        while runner.running != a and time.monotonic() < wait:
+            time.sleep(0.01)
+        assert runner.running == a
+        assert runner.submit(b)  # newer inputs: a stops at its next check, b follows
+        release.set()
+        assert runner.wait_idle(10)
+        assert log == [a.scenario.start_m, b.scenario.start_m]
+        assert stopped == [a] and [(r, res) for r, res, _ in done] == [(b, "map (0.0, 30.0)")]
+        assert runner.maps_started == 2 and runner.maps_stopped == 1
+        # invalidate stops a map of other inputs (and nothing when they match)
+        release.clear()
+        runner.submit(a)
+        while runner.running != a and time.monotonic() < wait + 5:
+            time.sleep(0.01)
+        assert not runner.invalidate(a) and runner.invalidate(b)
+        release.set()
+        assert runner.wait_idle(10) and stopped == [a, a]
+    finally:
+        release.set()
+        runner.close()
+
+
+def test_reach_panel_figure_and_text_come_from_the_model():
+    from model.studies.reach import reach_map
+
+    from dashboard.reach import format_reach, reach_panel_figure, reach_request
+
+    req = reach_request(Inputs(), 4, 3)
+    r = reach_map(req.scenario, req.params, x_range_m=req.x_range_m, h_range_m=req.h_range_m, cells=req.cells,
+                  scheduler="serial")
+    fig = reach_panel_figure(r, (300.0, 50.0))
+    _valid(fig)
+    heat = [t for t in fig.data if t.type == "heatmap"]
+    assert len(heat) == 1 and np.asarray(heat[0].z, dtype=float).shape == (3, 4)
+    b = [t for t in fig.data if t.type == "scatter" and list(t.text) == ["B"]]
+    assert b and (b[0].x[0], b[0].y[0]) == (300.0, 50.0)
+    assert fig.layout.margin.autoexpand is False
+    text = format_reach(r)
+    assert "12 cells" in text and "cheapest plan" in text
+
+
+# --------------------------------------------------------------------------------------------------
 # mesh and CLI
 
 

@@ -27,7 +27,8 @@ from model.planning.planner import PlanCancelled, Scenario, plan
 from dashboard import downloads
 from dashboard import panels as P
 from dashboard import persist
-from dashboard.limits import LIMITS, MAX_GRID, Limit, coefficient_limit
+from dashboard.limits import LIMITS, MAX_GRID, MAX_REACH_CELLS, Limit, coefficient_limit
+from dashboard.reach import DEFAULT_REACH_CELLS_DASHBOARD
 from dashboard.session import Inputs, Session
 
 websockets_sync = pytest.importorskip("websockets.sync.client")
@@ -260,6 +261,59 @@ def test_closing_the_tab_cancels_its_plan(server):
     client.close()
     wait_until(lambda: not s._worker.is_alive(), 10, "the worker ends after the tab closed")
     assert seen["stopped"] and time.monotonic() - t0 < 10
+
+
+def test_reach_cells_from_a_raw_message_are_refused(raw):
+    """The reach map's size is held to ``reach_nx`` / ``reach_nh`` (dashboard.limits) like every input."""
+    client, tab = raw
+    for key, value in (("reach_nx", 500), ("reach_nh", 2.5), ("reach_nx", float("nan"))):
+        label = LIMITS[key].label
+        client.set_value(client.control(label)["uuid"], value)
+        _refused(client, label)
+    assert tab._reach_cells == list(DEFAULT_REACH_CELLS_DASHBOARD)
+    assert MAX_REACH_CELLS[0] * MAX_REACH_CELLS[1] <= 1200 and LIMITS["reach_nx"].hi == MAX_REACH_CELLS[0]
+
+
+def test_the_reach_map_runs_beside_planning_and_stops_when_the_inputs_change(raw):
+    """Switched on over the wire, the map runs on its own thread: the tab re-plans meanwhile, a new input
+    stops the map at its next block, and once the inputs rest the map starts again for them."""
+    client, tab = raw
+    s, runner = tab.session, tab.reach
+    seen = {"calls": [], "stopped": 0}
+
+    def slow_map(scenario, params, should_stop=None, progress=None, cells=(1, 1), **kw):
+        seen["calls"].append(scenario.start_m)
+        for k in range(400):  # 40 s unless stopped: a map far bigger than the planner's work
+            if should_stop():
+                seen["stopped"] += 1
+                return None
+            progress(k, 400)
+            time.sleep(0.1)
+        raise AssertionError("the map was never stopped")
+
+    runner._reach_fn = slow_map
+    client.set_value(client.control("Map the reach from A")["uuid"], True)
+    wait_until(lambda: len(seen["calls"]) == 1 and runner.running is not None, 20, "the map running")
+    wait_until(lambda: tab.reach_progress.visible and tab.reach_progress.value > 0, 10, "progress shown")
+    assert seen["calls"][0] == s.inputs.start_m
+    t0 = time.monotonic()
+    client.set_value(client.control(LIMITS["start_h"].label)["uuid"], 24.0)
+    wait_until(lambda: s.inputs.start_m == (0.0, 24.0), 10, "the new start")
+    wait_until(lambda: seen["stopped"] == 1, 10, "the map stopped by the new input")
+    stop_s = time.monotonic() - t0
+    assert s.wait_idle(30), "re-planning went on while the map ran"
+    assert s.frame.result.scenario.start_m == (0.0, 24.0)
+    wait_until(lambda: len(seen["calls"]) == 2, 20, "the map started again for the rested inputs")
+    assert seen["calls"][1] == (0.0, 24.0)
+    # B inside the map moves only its marker: no new map
+    client.set_value(client.control(LIMITS["goal_x"].label)["uuid"], 310.0)
+    wait_until(lambda: s.inputs.goal_m[0] == 310.0, 10, "the new goal")
+    assert s.wait_idle(30)
+    time.sleep(0.3)
+    assert len(seen["calls"]) == 2 and runner.running is not None
+    client.set_value(client.control("Map the reach from A")["uuid"], False)
+    wait_until(lambda: seen["stopped"] == 2 and not runner.busy(), 10, "switched off: stopped")
+    print(f"\nreach map stopped {stop_s * 1e3:.0f} ms after the new input reached the server")
 
 
 def test_every_plan_is_time_bounded():
