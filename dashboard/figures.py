@@ -84,6 +84,8 @@ class LogOverlay:
         Mean absolute errors (eq 3.7, ``model.logs.identify.evaluate``) over the log's segments of this mode [m/s].
     mode : str
         'glide' or 'climb'.
+    mae_airspeed_m_s : float
+        For a log with an airspeed sensor, which ``evaluate`` compares against airspeed instead of vx [m/s].
     """
 
     name: str
@@ -95,11 +97,14 @@ class LogOverlay:
     mae_vx_m_s: float = math.nan
     mae_vh_m_s: float = math.nan
     mode: str = ""
+    mae_airspeed_m_s: float = math.nan
 
     @property
     def mae_text(self) -> str:
-        if not (np.isfinite(self.mae_vx_m_s) or np.isfinite(self.mae_vh_m_s)):
+        if not (np.isfinite(self.mae_vx_m_s) or np.isfinite(self.mae_vh_m_s) or np.isfinite(self.mae_airspeed_m_s)):
             return ""
+        if not np.isfinite(self.mae_vx_m_s) and np.isfinite(self.mae_airspeed_m_s):
+            return f"MAE airspeed {self.mae_airspeed_m_s:.3f} m/s (the log's sensor), vh {self.mae_vh_m_s:.3f} m/s"
         return f"MAE vx {self.mae_vx_m_s:.3f} m/s, vh {self.mae_vh_m_s:.3f} m/s"
 
 

@@ -241,11 +241,12 @@ def reach_panel_figure(reach: Any, goal_m: tuple[float, float]):
 
     fig = make_reach_figure(reach, goal_m=tuple(goal_m))
     (xa, ha) = reach.scenario.start_m
-    fig.update_layout(title={"text": f"Reach from A = ({xa:g}, {ha:g}) m", "font": {"size": 13}}, showlegend=False,
-                      margin={"l": 52, "r": 15, "t": 46, "b": 95, "autoexpand": False}, height=None,
-                      font={"size": 11})
-    fig.update_traces(colorbar={"orientation": "h", "y": -0.42, "yanchor": "top", "len": 1.0, "thickness": 10,
-                                "title": {"text": "energy [J]", "side": "top"}}, selector={"name": "energy"})
+    fig.update_layout(title={"text": f"Reach from A = ({xa:g}, {ha:g}) m: energy [J]", "font": {"size": 12}},
+                      showlegend=False, height=None, font={"size": 11},
+                      margin={"l": 48, "r": 58, "t": 40, "b": 42, "autoexpand": False})
+    fig.update_traces(colorbar={"thickness": 10, "len": 1.0, "y": 0.5, "x": 1.02, "title": {"text": "J"}},
+                      selector={"name": "energy"})
+    fig.layout.annotations = ()  # the subplot's title: the figure's own says it in the narrow panel
     return fig
 
 

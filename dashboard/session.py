@@ -630,4 +630,4 @@ def log_overlay(log: Any, segment: int, params: Params) -> LogOverlay:
                       vx_m_s=np.asarray(seg.vx_m_s, float), vh_m_s=np.asarray(seg.vh_m_s, float),
                       vx_sim_m_s=np.asarray(vx, float), vh_sim_m_s=np.asarray(vh, float),
                       mae_vx_m_s=float(mae.get("vx_m_s", math.nan)), mae_vh_m_s=float(mae.get("vh_m_s", math.nan)),
-                      mode=seg.mode)
+                      mode=seg.mode, mae_airspeed_m_s=float(mae.get("airspeed_m_s", math.nan)))

@@ -403,6 +403,11 @@ def test_autopilot_uploads_load_with_their_own_cap():
         assert log.name == name and "glide" in {g.mode for g in log.segments()}
         with pytest.raises(ValueError, match="limit|larger|MB|bytes"):
             load_log(data, name=name, max_bytes=len(data) - 1)
+        from dashboard.session import default_segment, log_overlay
+
+        ov = log_overlay(log, default_segment(log), Params())
+        # an airspeed sensor: the model's evaluation compares airspeed (not vx), and the overlay says so
+        assert ov.mode == "glide" and math.isfinite(ov.mae_airspeed_m_s) and "MAE airspeed" in ov.mae_text
     csv = (logs / "synthetic_glide_wind.csv").read_bytes()
     assert not upload_is_autopilot_log("named.bin", csv)  # CSV content is CSV (and keeps the CSV cap)
     assert upload_is_autopilot_log("cut.tlog", b"")  # nothing to go by but the name

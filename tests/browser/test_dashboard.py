@@ -368,8 +368,10 @@ def test_upload_autopilot_logs_overlays_them(tab):
         tab.settle()
         f = s.frame
         assert f.overlay is not None and f.overlay.name.startswith(path.name), f.overlay
-        assert f.overlay.mode == "glide" and np.isfinite(f.overlay.mae_vx_m_s)
-        assert f.overlay.vx_m_s.size > 10
+        # these logs have an airspeed sensor: the model's evaluation compares airspeed instead of vx
+        assert f.overlay.mode == "glide" and np.isfinite(f.overlay.mae_airspeed_m_s)
+        assert np.isfinite(f.overlay.mae_vh_m_s) and f.overlay.vx_m_s.size > 10
+        wait_text(page, r"MAE airspeed \d+\.\d{3} m/s \(the log's sensor\), vh \d+\.\d{3} m/s")
         wait_text(page, rf"Loaded\*{{0,2}} {path.name.replace('.', '[.]')}")
         wait_text(page, rf"Overlay {path.name.replace('.', '[.]')} #\d+ glide")
         assert node_visible(page, "/log/track")
@@ -378,6 +380,61 @@ def test_upload_autopilot_logs_overlays_them(tab):
     wait_until(lambda: page.locator(".js-plotly-plot .legendtext", has_text="measured vx").count() > 0, 30,
                "the .tlog's measured velocities on the velocity plot")
     assert not tab.errors, tab.errors
+
+
+def test_reach_map_in_the_background_follows_the_inputs(tab):
+    """The Reach tab (issue 12): switched on, the map runs on its own thread with progress while the tab
+    re-plans; a new start stops it and it starts again for the rested inputs; B moving inside the map
+    only moves its marker."""
+    page, s, app = tab.page, tab.session, tab.app
+    runner = app.reach
+    page.get_by_role("tab", name="Reach").click()
+    started = runner.maps_started
+    page.get_by_text("Map the reach from A").click()
+    wait_until(lambda: runner.running is not None, 20, "the reach map running")
+    wait_text(page, r"Computing the reach map: \d+ of 240 cells")
+    # a new start while the map runs: re-planned at once, the old map stops
+    page.get_by_role("tab", name="Plan").click()
+    t0 = time.perf_counter()
+    type_value(page, "A altitude [m]", "22")
+    wait_until(lambda: s.inputs.start_m == (0.0, 22.0), what="the new start")
+    tab.settle()
+    replan_s = time.perf_counter() - t0
+    rec = next(r for r in reversed(s.timings) if r["new_plan"])  # the typed start's plan, while the map ran
+    wait_until(lambda: runner.maps_stopped >= 1, 20, "the outdated map stopped")
+    wait_until(lambda: app._reach_shown is not None and app._reach_shown[0].scenario.start_m == (0.0, 22.0), 120,
+               "the map of the new start")
+    reach = app._reach_shown[1]
+    assert runner.maps_started >= started + 2 and not reach.cancelled
+    assert reach.n_cells == 240 and reach.feasible
+    page.get_by_role("tab", name="Reach").click()
+    wait_until(lambda: page.locator(".js-plotly-plot .gtitle", has_text="Reach from A = (0, 22) m").count() > 0, 30,
+               "the reach figure in the page")
+    wait_text(page, r"240 cells\*{0,2} \(20 x 12\)")
+    assert page.locator(".js-plotly-plot .hm, .js-plotly-plot .heatmaplayer image").count() > 0
+    # B inside the map: the marker moves, no new map
+    n = runner.maps_started
+    page.get_by_role("tab", name="Plan").click()
+    type_value(page, "B x [m]", "320")
+    wait_until(lambda: s.inputs.goal_m == (320.0, 50.0), what="B moved")
+    tab.settle()
+    wait_until(lambda: app._reach_drawn is not None and app._reach_drawn[1] == (320.0, 50.0), 20, "B's marker moved")
+    assert runner.maps_started == n and not runner.busy()
+    # off, and the scenario back
+    page.get_by_role("tab", name="Reach").click()
+    page.get_by_text("Map the reach from A").click()
+    wait_until(lambda: not app.reach_on.value, what="map off")
+    page.get_by_role("tab", name="Plan").click()
+    type_value(page, "A altitude [m]", "20")
+    type_value(page, "B x [m]", "300")
+    wait_until(lambda: s.inputs.start_m == (0.0, 20.0) and s.inputs.goal_m == (300.0, 50.0), what="scenario back")
+    tab.settle()
+    assert not runner.busy()
+    page.get_by_role("tab", name="Velocity").click()
+    assert not tab.errors, tab.errors
+    print(f"\nreach map: {reach.n_cells} cells in {reach.elapsed_s:.1f} s; while a map ran, a typed start was "
+          f"planned in {rec['plan_ms']:.0f} ms and pushed {rec['input_to_render_ms']:.0f} ms after it reached the "
+          f"server (settled on the page {replan_s:.2f} s after the keystroke)")
 
 
 def test_sensitivity_study_table_and_tornado(tab):

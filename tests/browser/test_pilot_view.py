@@ -93,6 +93,34 @@ def test_fresh_tabs_in_a_row_all_show_the_orange_best_path(browser):
     print(f"\nnew tab -> first paths in the page: {', '.join(f'{x:.2f}' for x in times)} s")
 
 
+JS_PURGE_WHILE_DRAWING = """async () => {
+  // a figure with an image draws asynchronously: purged at once, as viser purges a plot that unmounts
+  const img = 'data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQGAhKmMIQAAAABJRU5ErkJggg==';
+  const pending = [];
+  for (let k = 0; k < 5; k++) {
+    const d = document.createElement('div');
+    document.body.appendChild(d);
+    const p = Plotly.react(d, [{y: [1, 2, 3]}], {width: 200, height: 150, title: {text: 'purged'},
+      images: [{source: img, x: 0, y: 1, sizex: 1, sizey: 1, xref: 'paper', yref: 'paper'}]});
+    pending.push(!!p && typeof p.then === 'function');
+    Plotly.purge(d);
+    d.remove();
+  }
+  await new Promise(r => setTimeout(r, 1500));
+  return pending;
+}"""
+
+
+def test_a_plot_purged_while_it_draws_throws_nothing(tab):
+    """The cause of the flaky fresh-tab test: a plot panel collapsing (1024 x 768) while its plots still drew
+    made plotly.js throw ``_redrawFromAutoMarginCount`` in the page. Without dashboard.plot_guard this
+    throws five times; with it, never."""
+    page = tab.page
+    page.wait_for_function("() => !!window.Plotly && window.Plotly.__robirdGuarded", timeout=60000)
+    assert page.evaluate(JS_PURGE_WHILE_DRAWING) == [True] * 5, "the draws were asynchronous (the racy case)"
+    assert not tab.errors, tab.errors
+
+
 def test_side_view_is_locked_and_frame_after_orbit_shows_a_and_b(tab):
     page, app = tab.page, tab.app
     cam = app.client.camera
