@@ -789,7 +789,7 @@ class ClientApp:
             return
         self._log_status(f"Checking {shown} ...")
         try:
-            log = load_log(content, name=name, max_bytes=cap)
+            log = load_log(content, name=name)  # refused by the loader, too, above the cap of its kind
         except ImportError:
             self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.load_log).")
             return

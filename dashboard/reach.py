@@ -35,7 +35,8 @@ from model.planning.scenario import Scenario
 
 from dashboard.limits import LIMITS
 
-__all__ = ["ReachRequest", "ReachRunner", "reach_request", "REACH_TIME_LIMIT_S", "DEFAULT_REACH_CELLS_DASHBOARD",
+__all__ = ["ReachRequest", "ReachRunner", "reach_request", "reach_panel_figure", "format_reach", "REACH_TIME_LIMIT_S",
+           "DEFAULT_REACH_CELLS_DASHBOARD",
            "REACH_RASTER_M"]
 
 #: A map that runs longer is stopped (its cells left are 'cancelled', the figure shows what it has).
