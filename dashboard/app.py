@@ -945,6 +945,7 @@ class ClientApp:
         self._reach_shown: tuple[Any, Any] | None = None  # (request, ReachMap) of the map on screen
         self._reach_drawn: tuple | None = None  # (map, goal) of the figure sent
         self.fig_reach = None
+        self._reach_lock = threading.Lock()
         self.reach_tab = self.plot_panel.add_tab("Reach")
         with self.reach_tab:
             self.reach_on = gui.add_checkbox("Map the reach from A", False,
@@ -1032,20 +1033,21 @@ class ClientApp:
 
     def _draw_reach(self, goal_m) -> None:
         """The map on screen with B where the inputs put it (a new figure only when either changed)."""
-        reach = None if self._reach_shown is None else self._reach_shown[1]
-        if reach is None:
-            return
-        key = (id(reach), tuple(goal_m))
-        if key == self._reach_drawn:
-            return
-        fig = reach_panel_figure(reach, goal_m)
-        if self.fig_reach is None:
-            plot_guard.install(self.client)  # idempotent: the first plot of the tab may be this one
-            with self.reach_tab:
-                self.fig_reach = self.client.gui.add_plotly(fig, aspect=1.25)
-        else:
-            self.fig_reach.figure = fig
-        self._reach_drawn = key
+        with self._reach_lock:  # the map's thread (a new map) and the worker's (B moved) both draw
+            reach = None if self._reach_shown is None else self._reach_shown[1]
+            if reach is None:
+                return
+            key = (id(reach), tuple(goal_m))
+            if key == self._reach_drawn:
+                return
+            fig = reach_panel_figure(reach, goal_m)
+            if self.fig_reach is None:
+                plot_guard.install(self.client)  # idempotent: the first plot of the tab may be this one
+                with self.reach_tab:
+                    self.fig_reach = self.client.gui.add_plotly(fig, aspect=1.25)
+            else:
+                self.fig_reach.figure = fig
+            self._reach_drawn = key
 
 
 class _Stopped(RuntimeError):
