@@ -41,6 +41,7 @@ from model.flight.presets import DEFAULT_PRESET, get_preset, preset_names
 from dashboard import downloads
 from dashboard import figures as F
 from dashboard.camera import CameraView
+from dashboard import leg as G
 from dashboard.limits import LIMITS, Limit
 from dashboard.panels import (
     NO_CANDIDATE,
@@ -57,6 +58,7 @@ from dashboard.panels import (
     format_result,
     format_study_table,
     format_warnings,
+    format_leg,
     md_escape,
 )
 from dashboard.persist import STORAGE_KEY, scenario_from_json, scenario_json
@@ -242,6 +244,7 @@ class ClientApp:
                     self.study_note = gui.add_markdown("Run the sensitivity study in the control panel's "
                                                        "*Sensitivity* tab.")
                 self._placeholders[name] = gui.add_markdown("<small>The plot follows the first plan.</small>")
+        self._add_map_tab(gui)
         self.plot_panel.dock_left()
         self.plot_panel.set_width(PLOT_PANEL_WIDTH)
         self._layout_until = time.monotonic() + 60.0
@@ -277,11 +280,41 @@ class ClientApp:
                                              aspect=2.6)
         with self.plot_tabs["Study"]:
             self.fig_tornado = gui.add_plotly(F.empty_figure("Sensitivity (Table 4.3)", "no study yet"), aspect=1.2)
+        self._build_map_plot(gui)
         for md in self._placeholders.values():
             md.remove()
         self._placeholders = {}
         if self.study is not None:
             self._show_tornado(self.study)
+
+    def _add_map_tab(self, gui) -> None:
+        """The plot panel's Map tab (issue 11): the leg on an OpenStreetMap style."""
+        tab = self.plot_panel.add_tab("Map")
+        self.plot_tabs["Map"] = tab
+        with tab:
+            self._placeholders["Map"] = gui.add_markdown("<small>The plot follows the first plan.</small>")
+
+    def _build_map_plot(self, gui) -> None:
+        with self.plot_tabs["Map"]:
+            gui.add_markdown("<small>Map tiles load where this browser reaches the internet; the track and the "
+                             "points draw without.</small>")
+            self.fig_map = gui.add_plotly(_empty_map(), aspect=1.0)
+
+    def _show_map(self, frame: Frame) -> None:
+        """The leg's map, re-sent only when the leg or the plan changed."""
+        key = (frame.leg, id(frame.result) if frame.leg is not None else None)
+        if key == self._fig_keys.get("map"):
+            return
+        self._fig_keys["map"] = key
+        if frame.leg is None:
+            self.fig_map.figure = _empty_map()
+            return
+        from model.studies.leg_map import make_leg_map_figure
+
+        r = frame.result if frame.error is None else None
+        fig = make_leg_map_figure(frame.leg, r, title=f"{frame.leg.distance_m:.0f} m at {frame.leg.bearing_deg:.1f} deg")
+        fig.update_layout(height=PLOT_PANEL_WIDTH - 10, title_font_size=13)
+        self.fig_map.figure = fig
 
     def _show_tornado(self, study) -> None:
         fig = F.make_tornado_study_figure(study)
@@ -376,6 +409,7 @@ class ClientApp:
                     pt[axis] = float(v)
                     return dataclasses.replace(i, **{f"{which}_m": (pt[0], pt[1])})
                 s.modify(fn)
+                self._goal_follows()
                 latest = s.inputs
                 self.scene.set_handles(latest.start_m, latest.goal_m)
                 self.camera.follow(latest.start_m, latest.goal_m)
@@ -399,6 +433,7 @@ class ClientApp:
 
                 def take():
                     s.modify(pose)
+                    self._goal_follows()
                     latest = s.inputs
                     p.set_points(latest.start_m, latest.goal_m)  # a drag: nobody types in the boxes meanwhile
                     if getattr(event, "phase", None) == "end":
@@ -515,6 +550,115 @@ class ClientApp:
         self._click(p.dl_params, lambda: self.download(downloads.params_file(s.inputs.params, s.inputs.coef_set)))
         self._click(p.dl_study_csv, lambda: self.download(downloads.study_csv(self.study)))
         self._click(p.dl_study_html, lambda: self.download(downloads.study_html(self.study, self.study_baseline)))
+        self._wire_constraints()
+        self._wire_map()
+
+    def _wire_constraints(self) -> None:
+        """The minimum altitude and the minimum arrival airspeed (issue 13)."""
+        p, s, L = self.panels, self.session, LIMITS
+
+        def min_altitude(v: float) -> None:
+            low = min(s.inputs.start_m[1], s.inputs.goal_m[1])
+            if v > low:
+                self._refuse(p.min_altitude, f"{L['min_altitude_m'].label}: {v:g} m is above A or B ({low:g} m); "
+                             "lower it, or raise A and B first.", s.inputs.min_altitude_m)
+                return
+            s.update(min_altitude_m=v)
+
+        self._number(p.min_altitude, L["min_altitude_m"], min_altitude, lambda: s.inputs.min_altitude_m)
+        self._number(p.min_arrival, L["min_arrival_m_s"], lambda v: s.update(min_arrival_m_s=v),
+                     lambda: s.inputs.min_arrival_m_s)
+
+    def _leg_change(self, handle, fn: Callable[[Inputs], Inputs], current: Callable[[], Any]) -> None:
+        """Apply a change of the leg; one the leg cannot take (B too far, at home, ...) is refused, named."""
+        s = self.session
+        try:
+            s.modify(fn)
+        except ValueError as exc:
+            self._refuse(handle, str(exc), current())
+            return
+        latest = s.inputs
+        with self.client.atomic():
+            self.panels.set_points(latest.start_m, latest.goal_m)
+            self.panels.set_leg(latest)
+            self.scene.set_handles(latest.start_m, latest.goal_m)
+        self.camera.follow(latest.start_m, latest.goal_m)
+
+    def _goal_follows(self) -> None:
+        """After A or B moved in the plane: B's latitude, longitude and shown altitude follow."""
+        s = self.session
+        try:
+            s.modify(G.with_goal_position)
+        except ValueError:  # a plane the map cannot take: the plan says why (frame.error)
+            return
+        with self.client.atomic():
+            self.panels.set_leg(s.inputs)
+
+    def _wire_map(self) -> None:
+        """The Map tab: the leg on the map, the wind by direction, the export (issue 11)."""
+        p, s, L = self.panels, self.session, LIMITS
+        leg = lambda: s.inputs.leg  # noqa: E731
+
+        def on_map(v) -> None:
+            self._leg_change(p.on_map, lambda i: G.on_map(i, bool(v)), lambda: leg().on_map)
+
+        self._choice(p.on_map, on_map, lambda: leg().on_map)
+        for h, key in ((p.home_lat, "home_lat_deg"), (p.home_lon, "home_lon_deg"), (p.home_alt, "home_alt_amsl_m")):
+            self._number(h, L[key], lambda v, h=h, k=key: self._leg_change(h, lambda i: G.set_home(i, **{k: v}),
+                                                                           lambda: getattr(leg(), k)),
+                         lambda k=key: getattr(leg(), k))
+        self._choice(p.keep, lambda v: s.modify(lambda i: dataclasses.replace(
+            i, leg=dataclasses.replace(i.leg, keep=G.KEEP_OPTIONS[v]))), lambda: _option_label(G.KEEP_OPTIONS, leg().keep))
+        self._number(p.heading, L["heading_deg"],
+                     lambda v: self._leg_change(p.heading, lambda i: G.move_goal(i, heading_deg=v),
+                                                lambda: leg().heading_deg), lambda: leg().heading_deg)
+        self._number(p.goal_lat, L["goal_lat_deg"],
+                     lambda v: self._leg_change(p.goal_lat, lambda i: G.place_goal(i, lat_deg=v),
+                                                lambda: p.goal_lat.value if leg().goal_lat_deg is None else leg().goal_lat_deg),
+                     lambda: leg().goal_lat_deg or p.home_lat.value)
+        self._number(p.goal_lon, L["goal_lon_deg"],
+                     lambda v: self._leg_change(p.goal_lon, lambda i: G.place_goal(i, lon_deg=v),
+                                                lambda: p.goal_lon.value if leg().goal_lon_deg is None else leg().goal_lon_deg),
+                     lambda: leg().goal_lon_deg or p.home_lon.value)
+
+        def alt_ref(v) -> None:
+            s.modify(lambda i: dataclasses.replace(i, leg=dataclasses.replace(i.leg, alt_ref=G.ALT_REF_OPTIONS[v])))
+            p.set_leg(s.inputs)  # the B altitude box reads in the new reference
+
+        self._choice(p.alt_ref, alt_ref, lambda: _option_label(G.ALT_REF_OPTIONS, leg().alt_ref))
+
+        def goal_alt(v: float) -> None:
+            h = round(G.goal_altitude_above_home(leg(), v), 6)
+            shown = G.goal_altitude_shown(leg(), s.inputs.goal_m[1])
+            try:
+                L["goal_h"].check(h)
+            except ValueError as exc:
+                self._refuse(p.goal_alt, f"{L['goal_alt_m'].label}: {v:g} m is {h:g} m above home ({exc})", shown)
+                return
+            self._leg_change(p.goal_alt, lambda i: G.move_goal(i, goal_m=(i.goal_m[0], h)), lambda: shown)
+
+        self._number(p.goal_alt, L["goal_alt_m"], goal_alt,
+                     lambda: G.goal_altitude_shown(leg(), s.inputs.goal_m[1]))
+
+        def wind_by_direction(v) -> None:
+            s.modify(lambda i: dataclasses.replace(i, leg=dataclasses.replace(i.leg, wind_by_direction=bool(v))))
+            p.wind_x.disabled = bool(v)
+
+        self._choice(p.wind_dir_on, wind_by_direction, lambda: leg().wind_by_direction)
+        for h, key in ((p.wind_speed, "wind_speed_m_s"), (p.wind_from, "wind_from_deg")):
+            self._number(h, L[key], lambda v, k=key: s.modify(lambda i: dataclasses.replace(
+                i, leg=dataclasses.replace(i.leg, **{k: float(v)}))), lambda k=key: getattr(leg(), k))
+        for h, ext in ((p.export_plan, ".plan"), (p.export_wpl, ".waypoints"), (p.export_param, ".param")):
+            self._click(h, lambda ext=ext: self.export(ext))
+
+    def export(self, ext: str) -> None:
+        """Send an autopilot file of the plan on screen (``.plan``, ``.waypoints``, ``.param``)."""
+        f = self.session.frame
+        if f is None or f.result is None:
+            raise ValueError("no plan to export yet")
+        if f.error:
+            raise ValueError(f"the inputs are invalid ({f.error}); the plan on screen is not theirs")
+        self.download(downloads.autopilot_file(f.result, f.leg, ext, self.session.inputs.coef_set))
 
     def _upload(self, handle, take: Callable[[str, bytes], None]) -> None:
         """Wire an upload button: this upload's file is read at once (the next one replaces the handle's
@@ -572,6 +716,7 @@ class ClientApp:
                 self.scene.show_plan(r, show_candidates=frame.inputs.show_all)
                 self._shown["result"] = r
                 self._shown["show_all"] = frame.inputs.show_all
+            self.scene.show_floor(frame.inputs.min_altitude_m, frame.inputs.start_m, frame.inputs.goal_m)
             if frame.selected is not self._shown.get("selected") or frame.new_plan:
                 self.scene.show_selected(frame.selected)
                 self._shown["selected"] = frame.selected
@@ -596,6 +741,7 @@ class ClientApp:
                 row = None
             p.set_text(p.mission_md, format_mission(row, study_api("DEFAULT_BATTERY_WH") if row is not None else None))
         p.set_text(p.warnings_md, format_warnings(frame, self.notices))
+        p.set_text(p.leg_md, format_leg(frame.leg, frame.crosswind, frame.inputs))
         if r is not self._shown.get("legend"):
             self._shown["legend"] = r
             e = [c.energy_J for c in r.candidates if c.ok] if r is not None else []
@@ -654,6 +800,8 @@ class ClientApp:
             self._fig_keys[name] = key
             if name == "surface":
                 self._shown["surface_power"] = sp
+        if not frame.stale():
+            self._show_map(frame)
 
     def _store(self, inputs: Inputs) -> None:
         """Keep the settled scenario in this browser's storage (a reload brings it back)."""
@@ -805,7 +953,7 @@ class ClientApp:
         """Replace this tab's scenario (keeping its logs and view choices) and set every control on it."""
         s, p = self.session, self.panels
         keep = {"log": s.inputs.log, "segment": s.inputs.segment, "surface_power": s.inputs.surface_power}
-        s.modify(lambda i: dataclasses.replace(inputs, **keep))
+        s.modify(lambda i: G.with_goal_position(dataclasses.replace(inputs, **keep)))
         latest = s.inputs
         with self.client.atomic():
             p.set_options(p.coef_set, list(s.coef_sets), latest.coef_set)
@@ -813,6 +961,8 @@ class ClientApp:
             p.set_flight(latest)
             p.recentre_coefficients(latest.params, s.base_params())
             p.set_airframe(latest.params)
+            p.set_constraints(latest)
+            p.set_leg(latest)
             self.scene.set_handles(latest.start_m, latest.goal_m)
         self.camera.frame(latest.start_m, latest.goal_m)
 
@@ -912,6 +1062,15 @@ class ClientApp:
     def close(self) -> None:
         self._fly_stop.set()
         self.session.close()
+
+
+def _option_label(options: dict, value: str) -> str:
+    """The dropdown label of a stored choice (``dashboard.leg.KEEP_OPTIONS`` and the like)."""
+    return next(k for k, v in options.items() if v == value)
+
+
+def _empty_map():
+    return F.empty_figure("Leg on the map", "tick 'Place the leg on the map' in the Map tab")
 
 
 class _Stopped(RuntimeError):

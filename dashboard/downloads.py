@@ -5,7 +5,10 @@
   one, else the best grid node);
 * the coefficient set in use, as a ``robird params`` file (``--params`` reads it back);
 * the sensitivity study's table (CSV, one row per change and power model) and its page (HTML, the
-  same page as ``robird study sensitivity --html``).
+  same page as ``robird study sensitivity --html``);
+* the flown path as an ArduPlane mission for the leg on the map (``.plan``, ``.waypoints``) and the
+  glide polar as ArduPilot's soaring parameters (``.param``), as ``robird plan --export`` writes them
+  (:mod:`model.planning.export`).
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from typing import Any
 
 from model.flight.params import dump_params, params_to_dict
 
-__all__ = ["plan_json", "path_csv", "params_file", "study_csv", "study_html", "safe_stem"]
+__all__ = ["plan_json", "path_csv", "params_file", "study_csv", "study_html", "safe_stem", "autopilot_file"]
 
 _PATH_COLUMNS = ("t_s", "x_m", "h_m", "vx_m_s", "vh_m_s", "airspeed_m_s", "alpha_rad", "u_b_m_s", "w_b_m_s",
                  "mode", "energy_J")
@@ -101,3 +104,31 @@ def study_html(study, baseline: str = "") -> tuple[str, bytes]:
     notes = [f"Baseline: {baseline}."] if baseline else []
     page = report.html_page(report.figures_for(study), "Robird: sensitivity of the optimum", notes)
     return "robird-sensitivity.html", page.encode("utf-8")
+
+
+def autopilot_file(result, leg, ext: str, coef_set: str = "") -> tuple[str, bytes]:
+    """An autopilot file of the plan: ``ext`` is '.plan', '.waypoints' or '.param'.
+
+    ``leg`` is the :class:`model.planning.geo.GeoLeg` the plan was made for (None when the leg is not on
+    the map: the mission files need it; the ``.param`` file then holds the polar only). ValueError says
+    what is missing."""
+    from model.planning.ardupilot_mission import ardupilot_mission
+    from model.planning.export import check_export_path, export_text
+    from model.planning.soaring import soaring_polar
+
+    name = f"robird-leg{ext}"
+    check_export_path(name, "export")
+    if result is None:
+        raise ValueError("no plan to export yet")
+    if leg is None and ext != ".param":
+        raise ValueError(f"the {ext} mission needs the leg on the map: tick 'Place the leg on the map' in the Map tab")
+    mission = None
+    if leg is not None and (ext != ".param" or result.flown is not None):
+        mission = ardupilot_mission(result, leg)
+    coef_set = " ".join(str(coef_set).split())[:80]  # a comment line of the file: one line, whatever the name
+    polar = soaring_polar(result.params) if ext == ".param" else None
+    if mission is None:
+        from model.planning.export import soaring_param_text
+
+        return name, soaring_param_text(polar, None, coef_set).encode("utf-8")
+    return name, export_text(name, mission, polar, source=coef_set).encode("utf-8")

@@ -116,7 +116,7 @@ LIMITS: dict[str, Limit] = {
     "heading_deg": Limit("Heading A->B [deg, true]", 0.0, 360.0, 0.1),
     "goal_lat_deg": Limit("B latitude [deg]", -89.9, 89.9, 1e-6),
     "goal_lon_deg": Limit("B longitude [deg]", -180.0, 180.0, 1e-6),
-    "goal_alt_m": Limit("B altitude [m]", -450.0, 12000.0, 0.1),
+    "goal_alt_m": Limit("B altitude in that reference [m]", -450.0, 12000.0, 0.1),
     "wind_speed_m_s": Limit("Wind speed [m/s]", 0.0, 15.0, 0.1, hard_hi=30.0),
     "wind_from_deg": Limit("Wind from [deg, true]", 0.0, 360.0, 1.0),
     # the reach map (issue 12)

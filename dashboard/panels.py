@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from model.flight.params import COEFFICIENT_NAMES, AeroCoefficients
 from model.flight.power import POWER_KINDS
 
+from dashboard.leg import ALT_REF_OPTIONS, KEEP_OPTIONS
 from dashboard.figures import BEST_COLOR, ENERGY_CSS_GRADIENT, SELECTED_COLOR
 from dashboard.limits import LIMITS, Limit, coefficient_label, coefficient_limit, coefficient_range
 
@@ -43,6 +44,8 @@ __all__ = [
     "format_log",
     "format_legend",
     "format_study_table",
+    "format_leg",
+    "format_crosswind",
     "NO_CANDIDATE",
     "SEED_STEP_PCT",
 ]
@@ -210,6 +213,7 @@ def format_warnings(frame, notices=()) -> str:
     r = None if frame is None else frame.result
     if r is not None:
         items += list(r.warnings)
+    items += format_crosswind(getattr(frame, "crosswind", None))
     if getattr(frame, "overlay_error", None):
         items.append(f"Log overlay: {md_escape(frame.overlay_error)}")
     if not items:
@@ -334,6 +338,35 @@ def format_legend(energy_range_J: tuple[float, float] | None) -> str:
             "</div>")
 
 
+def format_crosswind(report) -> list[str]:
+    """The crosswind and the crab that holds the track (a :class:`model.planning.wind.CrosswindReport`),
+    as warning lines."""
+    if report is None:
+        return []
+    lines = [" ".join(line.split()) for line in report.describe()]
+    lines += [f"**{w}**" for w in report.warnings]
+    return lines
+
+
+def format_leg(leg, report, inputs) -> str:
+    """The Map tab's summary: the leg (both altitudes, above home and AMSL) and the wind along and across."""
+    parts = []
+    if leg is not None:
+        parts.append(f"**Leg**: {md_escape(leg.describe(), 400)}; B {leg.goal_alt_amsl_m:.1f} m AMSL")
+    elif inputs is not None and inputs.leg.on_map:
+        parts.append("*The leg is not placed: see the warnings.*")
+    else:
+        parts.append("*The leg is not on the map: tick the box above (A moves to home, x = 0).*")
+    if report is not None:
+        parts.append("**Wind**: " + "; ".join(md_escape(line, 300) for line in report.describe()))
+        parts += [f"**{md_escape(w, 300)}**" for w in report.warnings]
+    return "\n\n".join(parts)
+
+
+def _label_of(options: dict, value: str) -> str:
+    return next(k for k, v in options.items() if v == value)
+
+
 # --------------------------------------------------------------------------------------------------
 # the controls
 
@@ -412,6 +445,7 @@ class Panels:
                 self.n_thrust = gui.add_slider(L["n_thrust"].label, int(L["n_thrust"].lo), int(L["n_thrust"].hi), 1,
                                                int(inputs.n_thrust))
                 self.show_all = gui.add_checkbox("Show every feasible path", bool(inputs.show_all))
+            self._build_constraints(gui, inputs)
             with gui.add_folder("Inspect a candidate", expand_by_default=False):
                 self.cand = gui.add_dropdown("Candidate", [NO_CANDIDATE], initial_value=NO_CANDIDATE)
                 self.pick_pitch = gui.add_number(L["pick_pitch"].label, 0.0, min=L["pick_pitch"].lo,
@@ -425,6 +459,8 @@ class Panels:
                 self.fly_t = _limit_slider(gui, L["fly_t"], 35.0)
                 self.play = gui.add_button("Fly the best path")
                 self.robird_scale = _limit_slider(gui, L["robird_scale"], 40.0)
+        with tabs.add_tab("Map"):
+            self._build_map_tab(gui, inputs)
         with tabs.add_tab("Model"):
             self.coef_set = gui.add_dropdown("Coefficient set", coef_sets, initial_value=inputs.coef_set)
             self.coef: dict[str, CoefficientControls] = {}
@@ -451,7 +487,7 @@ class Panels:
                 self.mass = _limit_slider(gui, L["mass_kg"], float(af.mass_kg))
                 self.area = _limit_slider(gui, L["area_m2"], float(af.area_m2))
                 self.rho = _limit_slider(gui, L["rho_kg_m3"], float(af.rho_kg_m3))
-                self.wind_x = _limit_slider(gui, L["wind_x"], float(w.x_m_s))
+                self.wind_x = _limit_slider(gui, L["wind_x"], float(w.x_m_s), disabled=bool(inputs.leg.wind_by_direction))
                 self.wind_h = _limit_slider(gui, L["wind_h"], float(w.h_m_s))
                 self.reset_airframe = gui.add_button("Reset airframe and wind")
         with tabs.add_tab("Sensitivity"):
@@ -490,6 +526,83 @@ class Panels:
                 self.dl_study_csv = gui.add_button("Sensitivity table (CSV)", disabled=True)
                 self.dl_study_html = gui.add_button("Sensitivity study page (HTML)", disabled=True)
             self.save_md = gui.add_markdown("")
+
+    def _build_constraints(self, gui, inputs) -> None:
+        """The constraints every plan respects (issue 13): a floor and the least airspeed at B."""
+        L = LIMITS
+        with gui.add_folder("Constraints"):
+            self.min_altitude = gui.add_number(L["min_altitude_m"].label, float(inputs.min_altitude_m),
+                                               min=L["min_altitude_m"].lo, step=L["min_altitude_m"].step,
+                                               hint="No path may fly below it (drawn as the red dashed floor)")
+            self.min_arrival = gui.add_number(L["min_arrival_m_s"].label, float(inputs.min_arrival_m_s),
+                                              min=L["min_arrival_m_s"].lo, step=L["min_arrival_m_s"].step,
+                                              hint="Paths that reach B slower are infeasible")
+
+    def _build_map_tab(self, gui, inputs) -> None:
+        """The leg on the map, the wind by direction and the export to the autopilot (issue 11)."""
+        L, leg = LIMITS, inputs.leg
+        self.on_map = gui.add_checkbox("Place the leg on the map", bool(leg.on_map),
+                                       hint="A at home (x = 0), B along the heading at B x; the Map plot shows it")
+        with gui.add_folder("Home (A's ground point)"):
+            self.home_lat = gui.add_number(L["home_lat_deg"].label, float(leg.home_lat_deg), step=L["home_lat_deg"].step)
+            self.home_lon = gui.add_number(L["home_lon_deg"].label, float(leg.home_lon_deg), step=L["home_lon_deg"].step)
+            self.home_alt = gui.add_number(L["home_alt_amsl_m"].label, float(leg.home_alt_amsl_m),
+                                           step=L["home_alt_amsl_m"].step)
+            self.keep = gui.add_dropdown("When home moves, keep", list(KEEP_OPTIONS),
+                                         initial_value=_label_of(KEEP_OPTIONS, leg.keep))
+        with gui.add_folder("B (goal)"):
+            gui.add_markdown("<small>By heading and distance (the distance is the Plan tab's B x), or by "
+                             "latitude and longitude: the other follows.</small>")
+            self.heading = gui.add_number(L["heading_deg"].label, float(leg.heading_deg), step=L["heading_deg"].step)
+            self.goal_lat = gui.add_number(L["goal_lat_deg"].label, float(leg.goal_lat_deg or leg.home_lat_deg),
+                                           step=L["goal_lat_deg"].step)
+            self.goal_lon = gui.add_number(L["goal_lon_deg"].label, float(leg.goal_lon_deg or leg.home_lon_deg),
+                                           step=L["goal_lon_deg"].step)
+            self.alt_ref = gui.add_dropdown("B altitude is", list(ALT_REF_OPTIONS),
+                                            initial_value=_label_of(ALT_REF_OPTIONS, leg.alt_ref))
+            self.goal_alt = gui.add_number(L["goal_alt_m"].label, float(inputs.goal_m[1]), step=L["goal_alt_m"].step)
+        with gui.add_folder("Wind by direction"):
+            self.wind_dir_on = gui.add_checkbox("Wind by speed and direction", bool(leg.wind_by_direction),
+                                                hint="Its part along the heading replaces the Model tab's wind x")
+            self.wind_speed = gui.add_number(L["wind_speed_m_s"].label, float(leg.wind_speed_m_s), min=0.0,
+                                             step=L["wind_speed_m_s"].step)
+            self.wind_from = gui.add_number(L["wind_from_deg"].label, float(leg.wind_from_deg),
+                                            step=L["wind_from_deg"].step)
+        self.leg_md = gui.add_markdown(format_leg(None, None, inputs))
+        with gui.add_folder("Export to the autopilot"):
+            gui.add_markdown("<small>The flown path as an ArduPlane mission (a waypoint at the switch, one at B, "
+                             "the climb's speed, the soaring throttle cut) and the glide polar as ArduPilot's "
+                             "soaring parameters.</small>")
+            self.export_plan = gui.add_button("Export QGroundControl plan (.plan)", disabled=not leg.on_map)
+            self.export_wpl = gui.add_button("Export mission (.waypoints)", disabled=not leg.on_map)
+            self.export_param = gui.add_button("Export soaring parameters (.param)")
+
+    def set_leg(self, inputs) -> None:
+        """The Map tab's controls on ``inputs`` (after a change that moved them, a load or a reset)."""
+        from dashboard.leg import goal_altitude_shown
+
+        leg = inputs.leg
+        self.set_value(self.on_map, bool(leg.on_map))
+        for h, v in ((self.home_lat, leg.home_lat_deg), (self.home_lon, leg.home_lon_deg),
+                     (self.home_alt, leg.home_alt_amsl_m), (self.heading, round(leg.heading_deg, 6)),
+                     (self.wind_speed, leg.wind_speed_m_s), (self.wind_from, leg.wind_from_deg),
+                     (self.goal_alt, round(goal_altitude_shown(leg, inputs.goal_m[1]), 2))):
+            if abs(float(h.value) - float(v)) > 1e-9:
+                h.value = float(v)
+        if leg.goal_lat_deg is not None and leg.goal_lon_deg is not None:
+            for h, v in ((self.goal_lat, leg.goal_lat_deg), (self.goal_lon, leg.goal_lon_deg)):
+                if abs(float(h.value) - round(float(v), 7)) > 1e-9:
+                    h.value = round(float(v), 7)
+        self.set_value(self.keep, _label_of(KEEP_OPTIONS, leg.keep))
+        self.set_value(self.alt_ref, _label_of(ALT_REF_OPTIONS, leg.alt_ref))
+        self.set_value(self.wind_dir_on, bool(leg.wind_by_direction))
+        self.export_plan.disabled = self.export_wpl.disabled = not leg.on_map
+        self.wind_x.disabled = bool(leg.wind_by_direction)
+
+    def set_constraints(self, inputs) -> None:
+        for h, v in ((self.min_altitude, inputs.min_altitude_m), (self.min_arrival, inputs.min_arrival_m_s)):
+            if abs(float(h.value) - float(v)) > 1e-9:
+                h.value = float(v)
 
     # --- displayed values ------------------------------------------------------------------
 

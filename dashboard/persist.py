@@ -1,8 +1,10 @@
 """A tab's scenario as a small JSON document: saved to a file, loaded from one, and kept in the browser.
 
 The document holds what makes the scenario: start and goal, initial speed, power model (and the
-cubic's free coefficient), tolerance, grid, whether every path is drawn, the coefficient set's name
-and the full parameters in use (so slider overrides, airframe and wind come back exactly). It is
+cubic's free coefficient), tolerance, grid, whether every path is drawn, the constraints (minimum
+altitude, minimum arrival airspeed), the leg on the map and the wind by direction (``leg``; B's
+latitude and longitude follow from home, the heading and B's x), the coefficient set's name and the
+full parameters in use (so slider overrides, airframe and wind come back exactly). It is
 checked on the way in like any other input: every number against :mod:`dashboard.limits`, the
 parameters by the model's :func:`model.flight.params.params_from_dict`.
 
@@ -34,7 +36,39 @@ STORAGE_KEY = "robird-planner.scenario"
 MAX_SCENARIO_BYTES = 64 * 1024
 
 _NUMBERS = {"airspeed_m_s": "airspeed_m_s", "cubic_a2_W": "cubic_a2_W", "tol_m": "tol_m", "n_pitch": "n_pitch",
-            "n_thrust": "n_thrust"}
+            "n_thrust": "n_thrust", "min_altitude_m": "min_altitude_m", "min_arrival_airspeed_m_s": "min_arrival_m_s"}
+#: The leg's numbers (document key = LegInputs field = limits key) and flags; its choices and their options.
+_LEG_NUMBERS = ("home_lat_deg", "home_lon_deg", "home_alt_amsl_m", "heading_deg", "wind_speed_m_s", "wind_from_deg")
+_LEG_FLAGS = ("on_map", "wind_by_direction")
+_LEG_CHOICES = {"keep": ("heading", "position"), "alt_ref": ("home", "amsl")}
+
+
+def _leg_to_dict(leg: Any) -> dict:
+    d: dict[str, Any] = {k: bool(getattr(leg, k)) for k in _LEG_FLAGS}
+    d.update({k: float(getattr(leg, k)) for k in _LEG_NUMBERS})
+    d.update({k: str(getattr(leg, k)) for k in _LEG_CHOICES})
+    return d
+
+
+def _leg_from_dict(source: str, data: Any, base: Any) -> Any:
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{source}: leg must be an object")
+    changes: dict[str, Any] = {}
+    for k in _LEG_NUMBERS:
+        if k in data:
+            changes[k] = float(_checked(source, f"leg.{k}", LIMITS[k], data[k]))
+    for k in _LEG_FLAGS:
+        if k in data:
+            if not isinstance(data[k], bool):
+                raise ValueError(f"{source}: leg.{k} must be true or false")
+            changes[k] = data[k]
+    for k, options in _LEG_CHOICES.items():
+        if k in data:
+            if data[k] not in options:
+                raise ValueError(f"{source}: leg.{k} must be one of {', '.join(options)}")
+            changes[k] = data[k]
+    # B's position is derived again from home, the heading and B's x
+    return dataclasses.replace(base, goal_lat_deg=None, goal_lon_deg=None, **changes)
 
 
 def scenario_to_dict(inputs: Any) -> dict:
@@ -51,6 +85,9 @@ def scenario_to_dict(inputs: Any) -> dict:
         "n_pitch": int(inputs.n_pitch),
         "n_thrust": int(inputs.n_thrust),
         "show_all": bool(inputs.show_all),
+        "min_altitude_m": float(inputs.min_altitude_m),
+        "min_arrival_airspeed_m_s": float(inputs.min_arrival_m_s),
+        "leg": _leg_to_dict(inputs.leg),
         "coefficient_set": str(inputs.coef_set),
         "params": params_to_dict(inputs.params),
     }
@@ -97,7 +134,7 @@ def scenario_from_dict(data: Any, base: Any, coef_sets: Mapping[str, Params], so
         changes[field] = (float(_checked(source, field, LIMITS[kx], pt[0])), float(_checked(source, field, LIMITS[kh], pt[1])))
     for key, field in _NUMBERS.items():
         if key in data:
-            changes[field] = _checked(source, key, LIMITS[key], data[key])
+            changes[field] = _checked(source, key, LIMITS[field], data[key])
     if "power" in data:
         if data["power"] not in POWER_KINDS:
             raise ValueError(f"{source}: power must be one of {', '.join(POWER_KINDS)}")
@@ -106,6 +143,8 @@ def scenario_from_dict(data: Any, base: Any, coef_sets: Mapping[str, Params], so
         if not isinstance(data["show_all"], bool):
             raise ValueError(f"{source}: show_all must be true or false")
         changes["show_all"] = data["show_all"]
+    if "leg" in data:
+        changes["leg"] = _leg_from_dict(source, data["leg"], base.leg)
     name = data.get("coefficient_set")
     if not isinstance(name, str) or not name.strip() or len(name) > 120:
         raise ValueError(f"{source}: coefficient_set must be a name of at most 120 characters")

@@ -60,6 +60,7 @@ GOAL_COLOR = (220, 40, 40)
 BEST_RGB = (255, 127, 14)
 SELECTED_RGB = (231, 41, 138)  # magenta: no energy colour (Viridis) comes near it
 LOG_RGB = (44, 160, 44)
+FLOOR_RGB = (200, 30, 30)
 _EMPTY = np.zeros((1, 2, 3), np.float32)  # a degenerate segment stands in for "nothing"
 #: Per-vertex colours from the start for every node that gets per-vertex colours later: three.js
 #: compiles a line material's shader for uniform *or* vertex colours, and a node created with a
@@ -418,6 +419,11 @@ class SceneView:
                                           visible=False)
         self.track = s.add_line_segments("/log/track", _EMPTY, LOG_RGB, thickness=2.5, thickness_units="screen",
                                          visible=False)
+        # the minimum altitude (issue 13): a red dashed floor across the span, hidden at 0 (the ground)
+        self.floor = s.add_line_segments("/plan/floor", _EMPTY, FLOOR_RGB, thickness=2.0, thickness_units="screen",
+                                         visible=False)
+        self.floor_label = None
+        self._floor_key = None
         # start and goal: handles in the x-z plane, with a marker and a label that move with them
         lim = ((-5000.0, 5000.0), (0.0, 0.0), (0.0, 3000.0))
         # arrows only: the gizmo's plane squares were unexplained extra handles
@@ -563,6 +569,35 @@ class SceneView:
             lab.position = (x + 0.012 * span, -1.5, h)
             if not lab.visible:
                 lab.visible = True
+
+    def show_floor(self, min_altitude_m: float, start_m, goal_m) -> None:
+        """The minimum altitude as a red dashed line from a quarter span before A to a quarter after B,
+        labelled; nothing at 0 m (the ground is the floor then)."""
+        h = float(min_altitude_m)
+        (xa, _), (xb, _) = start_m, goal_m
+        span = max(abs(xb - xa), 50.0)
+        x0, x1 = min(xa, xb) - 0.25 * span, max(xa, xb) + 0.25 * span
+        key = (h, x0, x1)
+        if key == self._floor_key:
+            return
+        self._floor_key = key
+        if not h > 0.0:
+            self._set(self.floor, None)
+            if self.floor_label is not None and self.floor_label.visible:
+                self.floor_label.visible = False
+            return
+        segs = dashed_segments((x0, h), (x1, h), dash_m=max(span / 60.0, 2.0), y=-0.4)
+        self.floor.points = np.asarray(segs, np.float32)
+        if not self.floor.visible:
+            self.floor.visible = True
+        text = f"min. altitude {h:g} m"
+        if self.floor_label is None:
+            self.floor_label = self.scene.add_label("/plan/floor_label", text, position=(x0, -1.0, h),
+                                                    font_screen_scale=0.8, anchor="bottom-left")
+        else:
+            self.floor_label.text = text
+            self.floor_label.position = (x0, -1.0, h)
+            self.floor_label.visible = True
 
     def show_selected(self, cand) -> None:
         self._set(self.chosen, *two_tone(cand, SELECTED_RGB, -0.3, dashed_glide=True))

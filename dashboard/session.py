@@ -497,7 +497,7 @@ class Session:
         key = (inputs.scenario(), inputs.plan_params(base))
         if self._baseline_cache is None or self._baseline_cache[0] != key:
             try:
-                self._baseline_cache = (key, self._call(self._plan, key[0], base, refine=False))
+                self._baseline_cache = (key, self._call(self._plan, key[0], key[1], refine=False))
             except (ValueError, PlanCancelled):
                 if self._closed:
                     raise PlanCancelled("tab closed") from None
