@@ -595,7 +595,7 @@ class ClientApp:
             self.panels.set_leg(s.inputs)
 
     def _wire_map(self) -> None:
-        """The Map tab: the leg on the map, the wind by direction, the export (issue 11)."""
+        """The Leg tab: the leg on the map, the wind by direction, the export (issue 11)."""
         p, s, L = self.panels, self.session, LIMITS
         leg = lambda: s.inputs.leg  # noqa: E731
 
@@ -1070,7 +1070,7 @@ def _option_label(options: dict, value: str) -> str:
 
 
 def _empty_map():
-    return F.empty_figure("Leg on the map", "tick 'Place the leg on the map' in the Map tab")
+    return F.empty_figure("Leg on the map", "tick 'Place the leg on the map' in the Leg tab")
 
 
 class _Stopped(RuntimeError):

@@ -121,7 +121,7 @@ def autopilot_file(result, leg, ext: str, coef_set: str = "") -> tuple[str, byte
     if result is None:
         raise ValueError("no plan to export yet")
     if leg is None and ext != ".param":
-        raise ValueError(f"the {ext} mission needs the leg on the map: tick 'Place the leg on the map' in the Map tab")
+        raise ValueError(f"the {ext} mission needs the leg on the map: tick 'Place the leg on the map' in the Leg tab")
     mission = None
     if leg is not None and (ext != ".param" or result.flown is not None):
         mission = ardupilot_mission(result, leg)

@@ -349,7 +349,7 @@ def format_crosswind(report) -> list[str]:
 
 
 def format_leg(leg, report, inputs) -> str:
-    """The Map tab's summary: the leg (both altitudes, above home and AMSL) and the wind along and across."""
+    """The Leg tab's summary: the leg (both altitudes, above home and AMSL) and the wind along and across."""
     parts = []
     if leg is not None:
         parts.append(f"**Leg**: {md_escape(leg.describe(), 400)}; B {leg.goal_alt_amsl_m:.1f} m AMSL")
@@ -459,7 +459,7 @@ class Panels:
                 self.fly_t = _limit_slider(gui, L["fly_t"], 35.0)
                 self.play = gui.add_button("Fly the best path")
                 self.robird_scale = _limit_slider(gui, L["robird_scale"], 40.0)
-        with tabs.add_tab("Map"):
+        with tabs.add_tab("Leg"):
             self._build_map_tab(gui, inputs)
         with tabs.add_tab("Model"):
             self.coef_set = gui.add_dropdown("Coefficient set", coef_sets, initial_value=inputs.coef_set)
@@ -578,7 +578,7 @@ class Panels:
             self.export_param = gui.add_button("Export soaring parameters (.param)")
 
     def set_leg(self, inputs) -> None:
-        """The Map tab's controls on ``inputs`` (after a change that moved them, a load or a reset)."""
+        """The Leg tab's controls on ``inputs`` (after a change that moved them, a load or a reset)."""
         from dashboard.leg import goal_altitude_shown
 
         leg = inputs.leg

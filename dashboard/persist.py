@@ -23,6 +23,7 @@ from typing import Any, Mapping
 from model.flight.params import Params, params_from_dict, params_to_dict
 from model.flight.power import POWER_KINDS
 
+from dashboard.leg import with_goal_position
 from dashboard.limits import LIMITS
 
 __all__ = ["FORMAT", "STORAGE_KEY", "MAX_SCENARIO_BYTES", "scenario_to_dict", "scenario_json", "scenario_from_json",
@@ -154,6 +155,10 @@ def scenario_from_dict(data: Any, base: Any, coef_sets: Mapping[str, Params], so
         set_params = params
         name = name if name.startswith("scenario: ") else f"scenario: {name}"
     inputs = dataclasses.replace(base, coef_set=name, params=params, selected=None, **changes)
+    try:
+        inputs = with_goal_position(inputs)  # B's latitude and longitude, from home, the heading and B's x
+    except ValueError as exc:
+        raise ValueError(f"{source}: leg: {exc}") from None
     return inputs, name, set_params
 
 
