@@ -313,7 +313,10 @@ class ClientApp:
 
         r = frame.result if frame.error is None else None
         fig = make_leg_map_figure(frame.leg, r, title=f"{frame.leg.distance_m:.0f} m at {frame.leg.bearing_deg:.1f} deg")
-        fig.update_layout(height=PLOT_PANEL_WIDTH - 10, title_font_size=13)
+        # the model's zoom frames the leg in a report-sized figure; the panel is about 280 px wide
+        fig.update_layout(height=PLOT_PANEL_WIDTH + 40, title_font_size=13, map_zoom=max(fig.layout.map.zoom - 1.3, 1.0),
+                          legend=dict(orientation="h", x=0.0, y=0.0, yanchor="top", font_size=10),
+                          margin=dict(l=0, r=0, t=34, b=40))
         self.fig_map.figure = fig
 
     def _show_tornado(self, study) -> None:
