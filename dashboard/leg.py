@@ -215,7 +215,10 @@ def place_goal(inputs: Any, lat_deg: float | None = None, lon_deg: float | None 
 
 def with_goal_position(inputs: Any) -> Any:
     """``inputs`` with B's latitude and longitude derived (after a scenario was loaded or restored)."""
-    return _located(inputs) if inputs.leg.on_map else inputs
+    if not inputs.leg.on_map:
+        return inputs
+    leg_of(inputs)  # refuses A off home, B behind it, a leg the model cannot place
+    return _located(inputs)
 
 
 def goal_altitude_above_home(leg: LegInputs, value_m: float) -> float:

@@ -161,6 +161,15 @@ def test_a_400_x_400_grid_from_a_raw_message_is_refused(raw):
     (LIMITS["goal_h"].label, -50.0),
     (LIMITS["wind_x"].label, float("inf")),
     (LIMITS["airspeed_m_s"].label, float("nan")),
+    (LIMITS["min_altitude_m"].label, -5.0),
+    (LIMITS["min_arrival_m_s"].label, 100.0),
+    (LIMITS["home_lat_deg"].label, 95.0),
+    (LIMITS["home_alt_amsl_m"].label, 1e6),
+    (LIMITS["heading_deg"].label, float("nan")),
+    (LIMITS["goal_lat_deg"].label, 200.0),
+    (LIMITS["goal_alt_m"].label, -1e5),
+    (LIMITS["wind_speed_m_s"].label, 1e9),
+    (LIMITS["wind_from_deg"].label, -10.0),
 ])
 def test_out_of_range_numbers_are_refused_whatever_the_control(raw, label, value):
     client, tab = raw
