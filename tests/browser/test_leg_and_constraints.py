@@ -157,7 +157,8 @@ def test_leg_on_the_map_wind_crab_and_exports(tab, tmp_path, shots):
     assert s.frame.result.params.wind.x_m_s == pytest.approx(-4.0 * math.cos(hdg), abs=1e-9)  # from north
     assert s.frame.crosswind is not None and s.frame.crosswind.possible
     wait_text(page, r"crab at the best glide \([\d.]+ m/s\): [+-][\d.]+ deg")
-    save_current_screenshot(page, shots, "dashboard-leg-map.png")
+    dismiss_all(page)
+    save_current_screenshot(page, shots, "dashboard-leg-map.png")  # ROBIRD_UPDATE_SCREENSHOT=1 refreshes assets/
     # the exports, read back
     plan = json.loads(_download(page, "Export QGroundControl plan (.plan)", tmp_path).read_text())
     assert plan["fileType"] == "Plan" and plan["mission"]["firmwareType"] == 3 and plan["mission"]["vehicleType"] == 1
