@@ -590,6 +590,8 @@ class ClientApp:
     def _goal_follows(self) -> None:
         """After A or B moved in the plane: B's latitude, longitude and shown altitude follow."""
         s = self.session
+        if not s.inputs.leg.on_map:
+            return
         try:
             s.modify(G.with_goal_position)
         except ValueError:  # a plane the map cannot take: the plan says why (frame.error)

@@ -596,8 +596,10 @@ class Panels:
         self.set_value(self.keep, _label_of(KEEP_OPTIONS, leg.keep))
         self.set_value(self.alt_ref, _label_of(ALT_REF_OPTIONS, leg.alt_ref))
         self.set_value(self.wind_dir_on, bool(leg.wind_by_direction))
-        self.export_plan.disabled = self.export_wpl.disabled = not leg.on_map
-        self.wind_x.disabled = bool(leg.wind_by_direction)
+        for h, off in ((self.export_plan, not leg.on_map), (self.export_wpl, not leg.on_map),
+                       (self.wind_x, bool(leg.wind_by_direction))):
+            if h.disabled != off:
+                h.disabled = off
 
     def set_constraints(self, inputs) -> None:
         for h, v in ((self.min_altitude, inputs.min_altitude_m), (self.min_arrival, inputs.min_arrival_m_s)):

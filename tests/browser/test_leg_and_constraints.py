@@ -183,6 +183,9 @@ def test_the_leg_and_constraints_come_back_after_a_reload(tab, dashboard):
     wait_until(lambda: tab.app._stored and json.loads(tab.app._stored)["min_arrival_airspeed_m_s"] == 7.5, 20,
                "the scenario stored")
     t = reload_tab(tab, dashboard)
+    # the stored scenario may come after the tab opened on the defaults (a busy page answers late)
+    wait_until(lambda: t.session.inputs.leg.on_map, 30, "the stored scenario restored")
+    t.settle()
     after = t.session.inputs
     assert after.leg.on_map and after.leg.wind_by_direction and after.leg.alt_ref == "amsl"
     assert after.leg.heading_deg == pytest.approx(before.leg.heading_deg)
