@@ -570,6 +570,16 @@ def _prediction_rmse(logs, seg_lists, mode, fitted: Params, winds: Sequence[Wind
 # public entry points
 
 
+def _flown_inputs(logs, mode: str, params: Params, options: SegmentOptions | None, use_airspeed):
+    """What :func:`evaluate` and :func:`predict` check and gather first: ``(logs, options, segments per log,
+    whether the airspeed channel is used)``."""
+    _mode_names(mode)
+    validate_params(params)
+    logs = _as_logs(logs)
+    options = SegmentOptions() if options is None else options
+    return logs, options, _mode_segments(logs, mode, options), _airspeed_choice(logs, use_airspeed)
+
+
 def evaluate(
     logs: FlightLog | Iterable[FlightLog],
     mode: str,
@@ -590,12 +600,7 @@ def evaluate(
     switch (``from_switch``), or the seed's mean of its first samples, and ``params.wind``.
     ``fit_wind``, ``from_switch`` and ``use_airspeed`` are as in :func:`fit`.
     """
-    _mode_names(mode)
-    validate_params(params)
-    logs = _as_logs(logs)
-    options = SegmentOptions() if options is None else options
-    seg_lists = _mode_segments(logs, mode, options)
-    air = _airspeed_choice(logs, use_airspeed)
+    logs, options, seg_lists, air = _flown_inputs(logs, mode, params, options, use_airspeed)
     wind_kind = None if air else _wind_kind(fit_wind)
     tracks = build_tracks(logs, seg_lists, options, from_switch, fit_initial, air)
     prob = Problem(tracks, len(logs), mode, params, (), wind_kind, fit_initial, options, None, air)
@@ -836,12 +841,7 @@ def predict(
     first segment of a log starts from its first samples with the fast mode settled. ``params.wind``
     is the wind (on the airspeed channel it matters only for the ground velocity shown).
     """
-    _mode_names(mode)
-    validate_params(params)
-    logs = _as_logs(logs)
-    options = SegmentOptions() if options is None else options
-    seg_lists = _mode_segments(logs, mode, options)
-    air = _airspeed_choice(logs, use_airspeed)
+    logs, options, seg_lists, air = _flown_inputs(logs, mode, params, options, use_airspeed)
     tracks = build_tracks(logs, seg_lists, options, from_switch=True, fit_initial=False, use_airspeed=air)
     prob = Problem(tracks, len(logs), mode, params, (), None, False, options, None, air)
     x = prob.unknowns.x0()
