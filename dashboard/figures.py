@@ -434,6 +434,8 @@ def make_tornado_study_figure(study) -> go.Figure:
     change, largest swing on top, one panel per power model only where the power models differ."""
     from plotly.subplots import make_subplots
 
+    from model.studies import report
+
     groups = tornado_groups(study)
     if len(groups) == 1 and len(groups[0][0]) > 1:
         titles = ["every power model (" + ", ".join(groups[0][0]) + "): the same changes"]
@@ -441,17 +443,8 @@ def make_tornado_study_figure(study) -> go.Figure:
         titles = [", ".join(p) + " power" for p, _ in groups]
     n = max(len(groups), 1)
     fig = make_subplots(rows=n, cols=1, subplot_titles=titles or None, vertical_spacing=0.16 if n > 1 else 0.1)
-    for i, (powers, bars) in enumerate(groups):
-        bars = sorted(bars, key=lambda b: -b.rank)  # rank 1 on top
-        labels = [f"{b.mode} {b.coefficient}" for b in bars]
-        for side, colour in (("low", "#4c78a8"), ("high", "#f58518")):
-            vals = [getattr(b, f"{side}_energy_change_pct") for b in bars]
-            pcts = [getattr(b, f"{side}_change_pct") for b in bars]
-            fig.add_trace(go.Bar(y=labels, x=[np.nan if v is None else v for v in vals], orientation="h",
-                                 marker_color=colour, name=f"{side} change", showlegend=i == 0, legendgroup=side,
-                                 customdata=[np.nan if p is None else p for p in pcts],
-                                 hovertemplate="%{y} %{customdata:+g} %: optimal energy %{x:+.2f} %<extra></extra>"),
-                          row=i + 1, col=1)
+    for i, (_, bars) in enumerate(groups):
+        report.add_tornado_bars(fig, bars, row=i + 1, col=1, legend=i == 0)
     fig.update_xaxes(title_text="optimal energy vs baseline [%]", row=n, col=1)
     per = max((len(b) for _, b in groups), default=1)
     fig.update_layout(barmode="overlay", height=max(260, 110 + n * (70 + 26 * per)),

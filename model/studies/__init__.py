@@ -52,7 +52,7 @@ _MODULE_OF = {
     **dict.fromkeys(("DASK_HINT", "TaskOutcome", "SweepResult", "check_scheduler", "dask_available", "run_tasks"),
                     ".sweep"),
     **dict.fromkeys(("POWER_COLOURS", "make_surface_figure", "make_thrust_figure", "make_shortcut_table_figure",
-                     "make_sensitivity_table_figure", "make_tornado_figure", "make_monte_carlo_figure",
+                     "make_sensitivity_table_figure", "make_tornado_figure", "add_tornado_bars", "make_monte_carlo_figure",
                      "make_mission_figure", "make_reach_figure", "figures_for", "html_page", "write_html"), ".report"),
 }
 

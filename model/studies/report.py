@@ -33,6 +33,7 @@ __all__ = [
     "make_shortcut_table_figure",
     "make_sensitivity_table_figure",
     "make_tornado_figure",
+    "add_tornado_bars",
     "make_monte_carlo_figure",
     "make_mission_figure",
     "make_reach_figure",
@@ -171,22 +172,29 @@ def make_sensitivity_table_figure(study: SensitivityStudy) -> go.Figure:
     return fig
 
 
+def add_tornado_bars(fig: go.Figure, bars: Sequence[Any], row: int, col: int, legend: bool) -> None:
+    """Add one power model's tornado bars (:class:`SensitivityBar`) to subplot (``row``, ``col``) of ``fig``:
+    the low and the high change of each coefficient overlaid, rank 1 (the largest swing) on top;
+    ``legend`` shows the two sides in the legend (once per figure)."""
+    bars = sorted(bars, key=lambda b: -b.rank)  # rank 1 drawn on top
+    labels = [f"{b.mode} {b.coefficient}" for b in bars]
+    for side, colour in (("low", "#4c78a8"), ("high", "#f58518")):
+        vals = [getattr(b, f"{side}_energy_change_pct") for b in bars]
+        pcts = [getattr(b, f"{side}_change_pct") for b in bars]
+        fig.add_trace(go.Bar(y=labels, x=[np.nan if v is None else v for v in vals], orientation="h",
+                             marker_color=colour, name=f"{side} change", showlegend=legend, legendgroup=side,
+                             customdata=[np.nan if v is None else v for v in pcts],
+                             hovertemplate="%{y} %{customdata:+g} %: optimal energy %{x:+.2f} %<extra></extra>"),
+                      row=row, col=col)
+
+
 def make_tornado_figure(study: SensitivityStudy) -> go.Figure:
     """Optimal-energy change at the lowest and highest change of each coefficient, largest swing on top."""
     powers = list(dict.fromkeys(b.power for b in study.bars))
     fig = make_subplots(rows=1, cols=max(len(powers), 1), subplot_titles=[f"{p} power" for p in powers],
                         shared_yaxes=False, horizontal_spacing=0.12)
     for i, p in enumerate(powers):
-        bars = sorted((b for b in study.bars if b.power == p), key=lambda b: -b.rank)  # rank 1 drawn on top
-        labels = [f"{b.mode} {b.coefficient}" for b in bars]
-        for side, colour in (("low", "#4c78a8"), ("high", "#f58518")):
-            vals = [getattr(b, f"{side}_energy_change_pct") for b in bars]
-            pcts = [getattr(b, f"{side}_change_pct") for b in bars]
-            fig.add_trace(go.Bar(y=labels, x=[np.nan if v is None else v for v in vals], orientation="h",
-                                 marker_color=colour, name=f"{side} change", showlegend=i == 0, legendgroup=side,
-                                 customdata=pcts,
-                                 hovertemplate="%{y} %{customdata:+g} %: energy %{x:+.2f} %<extra></extra>"),
-                          row=1, col=i + 1)
+        add_tornado_bars(fig, [b for b in study.bars if b.power == p], row=1, col=i + 1, legend=i == 0)
         fig.update_xaxes(title_text="optimal energy vs baseline [%]", row=1, col=i + 1)
     fig.update_layout(barmode="overlay", title="Which coefficient moves the optimal energy most",
                       height=max(320, 120 + 28 * (len(study.bars) // max(len(powers), 1))))
