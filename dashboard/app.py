@@ -1149,6 +1149,10 @@ class ClientApp:
         self.reach.invalidate(req)
         if req is None:
             self.reach_progress.visible = False
+            with self._reach_lock:  # an earlier map is no map of these inputs: hidden until a new one is drawn
+                if self.fig_reach is not None and self._reach_drawn is not None:
+                    self.fig_reach.visible = False
+                    self._reach_drawn = None
             if not bool(self.reach_on.value):
                 self.reach_md.content = REACH_OFF_TEXT
             else:
@@ -1202,6 +1206,7 @@ class ClientApp:
                     self.fig_reach = self.client.gui.add_plotly(fig, aspect=1.25)
             else:
                 self.fig_reach.figure = fig
+                self.fig_reach.visible = True
             self._reach_drawn = key
 
 

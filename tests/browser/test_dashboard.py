@@ -424,6 +424,7 @@ def test_reach_map_in_the_background_follows_the_inputs(tab):
     page.get_by_role("tab", name="Reach").click()
     page.get_by_text("Map the reach from A").click()
     wait_until(lambda: not app.reach_on.value, what="map off")
+    wait_until(lambda: not app.fig_reach.visible, 10, "the map of earlier inputs hidden")
     page.get_by_role("tab", name="Plan").click()
     type_value(page, "A altitude [m]", "20")
     type_value(page, "B x [m]", "300")
