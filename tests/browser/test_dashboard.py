@@ -390,9 +390,13 @@ def test_reach_map_in_the_background_follows_the_inputs(tab):
     runner = app.reach
     page.get_by_role("tab", name="Reach").click()
     started = runner.maps_started
+    # the largest map first (1,200 plans, 10-30 s): it is still running when the new start comes
+    type_value(page, "Reach cells along x", "40")
+    type_value(page, "Reach cells in altitude", "30")
+    wait_until(lambda: app._reach_cells == [40, 30], what="the map's size")
     page.get_by_text("Map the reach from A").click()
     wait_until(lambda: runner.running is not None, 20, "the reach map running")
-    wait_text(page, r"Computing the reach map: \d+ of 240 cells")
+    wait_text(page, r"Computing the reach map: \d+ of 1200 cells")
     # a new start while the map runs: re-planned at once, the old map stops
     page.get_by_role("tab", name="Plan").click()
     t0 = time.perf_counter()
@@ -402,8 +406,12 @@ def test_reach_map_in_the_background_follows_the_inputs(tab):
     replan_s = time.perf_counter() - t0
     rec = next(r for r in reversed(s.timings) if r["new_plan"])  # the typed start's plan, while the map ran
     wait_until(lambda: runner.maps_stopped >= 1, 20, "the outdated map stopped")
-    wait_until(lambda: app._reach_shown is not None and app._reach_shown[0].scenario.start_m == (0.0, 22.0), 120,
-               "the map of the new start")
+    page.get_by_role("tab", name="Reach").click()
+    type_value(page, "Reach cells along x", "20")  # back to the default size: the map starts again
+    type_value(page, "Reach cells in altitude", "12")
+    wait_until(lambda: app._reach_cells == [20, 12], what="the default size")
+    wait_until(lambda: app._reach_shown is not None and app._reach_shown[0].scenario.start_m == (0.0, 22.0)
+               and app._reach_shown[0].cells == (20, 12), 120, "the map of the new start")
     reach = app._reach_shown[1]
     assert runner.maps_started >= started + 2 and not reach.cancelled
     assert reach.n_cells == 240 and reach.feasible
