@@ -333,8 +333,10 @@ def _check_1280x720(wide, shots) -> None:
     wait_until(lambda: page.locator(".js-plotly-plot .gtitle", has_text="Velocity").count() > 0, 60, "plots")
     r = canvas_rect(page)
     assert r["width"] >= 640, f"canvas {r['width']:.0f} px of 1280"
+    # the view re-frames once the browser reports the docked canvas (a round trip after the canvas
+    # narrowed): on a loaded machine the plots can be out before it, so wait as the 1024 x 768 check does
     for node in ("/start", "/goal"):
-        assert on_canvas(page, node_on_screen(page, node), margin=5), node
+        wait_until(lambda n=node: on_canvas(page, node_on_screen(page, n), margin=5), 10, f"{node} on screen")
     wide.settle()
     wait_text(page, _badge(wide.session.frame.result))
     assert page.get_by_role("tab", name="Result").is_visible()
