@@ -90,6 +90,7 @@ class CameraView:
         self.client = client
         self.locked = bool(locked)
         self._framed: tuple | None = None  # (A, B, aspect, position, look-at) of the last framing
+        self._recent_poses: list[tuple[np.ndarray, np.ndarray]] = []  # (position, look-at) of the last two framings
         client.camera.on_update(self._moved)
 
     def _moved(self, cam) -> None:
@@ -101,8 +102,12 @@ class CameraView:
         (start_m, goal_m, aspect, pos, look) = f
         try:
             now_aspect = float(cam.aspect)
-            same_view = (np.allclose(cam.position, pos, atol=1e-3 * max(1.0, np.linalg.norm(pos - look)))
-                         and np.allclose(cam.look_at, look, atol=1e-3 * max(1.0, np.linalg.norm(pos - look))))
+            # the view framed last, or the one before it: a report sent before the browser applied the
+            # last framing (still on its way) shows the earlier pose, and may be the only report of a new
+            # canvas shape (the docked panels at 1280 x 720 once kept a view framed for the full width)
+            same_view = any(np.allclose(cam.position, p, atol=1e-3 * max(1.0, np.linalg.norm(p - q)))
+                            and np.allclose(cam.look_at, q, atol=1e-3 * max(1.0, np.linalg.norm(p - q)))
+                            for p, q in self._recent_poses)
         except Exception:
             return
         if same_view and abs(now_aspect - aspect) > 0.03 * aspect:
@@ -137,6 +142,7 @@ class CameraView:
         cam.look_at = tuple(float(v) for v in look)
         cam.up_direction = (0.0, 0.0, 1.0)
         self._framed = (tuple(start_m), tuple(goal_m), aspect, np.asarray(pos, float), np.asarray(look, float))
+        self._recent_poses = (self._recent_poses + [(self._framed[3], self._framed[4])])[-2:]
 
     def frame(self, start_m, goal_m) -> None:
         """Look at A and B (and the ground) from the side; keeps the lock as it is."""
