@@ -12,7 +12,9 @@ whether each lies within 1 % of the grid's ranges of a verdict boundary of the r
 times the 61 x 41 energy surface, and the climb of the default grid with the same Rosenbrock method
 advanced in lock step by numpy instead of compiled, the measurement behind the numba dependency, and
 what the constraint check of every feasible path (minimum altitude, arrival airspeed) costs a plan of
-the seed's set and of the default preset.
+the seed's set and of the default preset, and what a new coefficient set costs a plan: the dashboard's
+re-plan (default preset, scenario and grid, ``refine=False``) with the climb's CL1 changed before every
+plan, as a slider does, against the same plan with an unchanged set (``--new-set-only`` runs that alone).
 
 The grid is the seed's 21 x 17 over pitches -0.4 to 0.4 rad (the figures in the README's model
 section), not the default grid; the set is ``--preset`` (default seed-2018).
@@ -112,7 +114,12 @@ def main() -> int:
     ap.add_argument("--no-reference", action="store_true",
                     help="skip the reference planner (~3 min): fast figures only, no ratio or agreement")
     ap.add_argument("--preset", default="seed-2018", help="coefficient set (default %(default)s, the README's figures)")
+    ap.add_argument("--new-set-only", action="store_true", help="only the new-set-per-plan figures (seconds, not minutes)")
     args = ap.parse_args()
+    if args.new_set_only:
+        kernels.warm_up()
+        _print_new_set_cost(max(args.repeats, 21))
+        return 0
     params = get_preset(args.preset)
     grid = Grid(n_pitch=7, n_thrust=5, pitch_range_rad=SEED_2018_PITCH_RANGE_RAD) if args.quick else SEED_2018_GRID
     scenario = Scenario(grid=grid)
@@ -137,6 +144,7 @@ def main() -> int:
         with_c, without = _constraint_cost(sc, get_preset(name), args.repeats)
         print(f"constraint check, {name} on a {sc.grid.n_pitch} x {sc.grid.n_thrust} grid: plan {with_c * 1e3:.1f} ms "
               f"with it, {without * 1e3:.1f} ms without: {with_c / without:.2f} x")
+    _print_new_set_cost(max(args.repeats, 21))
     return 0
 
 
@@ -198,6 +206,33 @@ def _constraint_cost(scenario: Scenario, params: Params, repeats: int) -> tuple[
             finally:
                 planner._apply_constraints = real
     return float(np.median(with_c)), float(np.median(without))
+
+
+def _new_set_cost(repeats: int) -> tuple[float, float]:
+    """Median dashboard re-plan with an unchanged set and with a new climb CL1 each time (interleaved) [s].
+
+    Each new set is a step of a slider: CL1 grows by 0.1 % of itself per plan, so every plan sees a set
+    that no cache has met (the steady-flight searches and the physical checks run again).
+    """
+    import dataclasses
+
+    params = get_preset(DEFAULT_PRESET)
+    scenario = Scenario()
+    plan(scenario, params, refine=False)
+    same, new = [], []
+    for i in range(repeats):
+        climb = dataclasses.replace(params.climb, CL1=params.climb.CL1 * (1.0 + 1e-3 * (i + 1)))
+        changed = dataclasses.replace(params, climb=climb)
+        new.append(_median_time(lambda: plan(scenario, changed, refine=False), 1))
+        same.append(_median_time(lambda: plan(scenario, params, refine=False), 1))
+    return float(np.median(same)), float(np.median(new))
+
+
+def _print_new_set_cost(repeats: int) -> None:
+    same, new = _new_set_cost(repeats)
+    g = Scenario().grid
+    print(f"new set per plan ({DEFAULT_PRESET}, {g.n_pitch} x {g.n_thrust} default grid, refine=False, median of {repeats}): "
+          f"{new * 1e3:.1f} ms with a new climb CL1 each plan, {same * 1e3:.1f} ms with the set unchanged: {new / same:.2f} x")
 
 
 if __name__ == "__main__":
