@@ -1,11 +1,13 @@
 """Compiled root scan of the steady-flight balance of :mod:`model.flight.steady` (numba, ``nogil``).
 
 One call finds every equilibrium of every candidate: per candidate a scan of the residual over alpha in
-(-pi/2, min(1, stall)) brackets the roots, each bracket is bisected, and each root gets its airspeeds
-and its stability, the same steps (and the same 60 bisections) as the vectorised numpy version this
-replaced, whose ~60 array passes per call made a new coefficient set's steady searches cost more
-than the plan's climbs. The scan's nodes are shared by all candidates (a linspace clipped at each
-candidate's stall angle), so their tangents are computed once per call.
+(-pi/2, min(1, stall)) brackets the roots, each bracket is refined to its root, and each root gets its
+airspeeds and its stability, the same brackets and roots (to ~1e-16 rad) as the vectorised numpy
+version this replaced, whose ~60 array passes per call made a new coefficient set's steady searches
+cost more than the plan's climbs. The scan's nodes are shared by all candidates (a linspace clipped at
+each candidate's stall angle), so their tangents are computed once per call; the residual is grouped
+so that a node costs two multiply-adds; the bracket is refined by safeguarded Newton steps (about six
+residuals) instead of 60 bisections.
 
 Why compiled: a coefficient slider re-plans with a new set at every step, and each plan runs the
 steepest-climb search (225 candidates in four calls) and the physical checks' scans (186 climb
@@ -21,8 +23,9 @@ from numba import njit
 
 from model.flight.kernels import _jacobian
 
-#: Bisections per bracket: a scan step of ~3e-3 rad halved 60 times is below the resolution of a double.
-BISECTIONS = 60
+#: Most steps of the root refinement per bracket: bisections alone (a scan step of ~3e-3 rad halved 60
+#: times) get below the resolution of a double.
+MAX_STEPS = 60
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -38,41 +41,89 @@ def _sign(x):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _balance(a, ta, aero):
-    """Residual of the steady balance at alpha ``a`` (``ta = tan(a)``): ``Cd(a) az0 - D(a) ax0``.
-
-    ``aero`` = (ax0, az0, kd1, kd2, kl1, kl2, kdl), as the integrator's kernels group them.
+def _balance(a, tt, lin0, lin1, quad):
+    """Residual of the steady balance at alpha ``a`` (``tt = tan(a) |tan(a)|``): ``Cd(a) az0 - D(a) ax0``.
 
     The body-x balance times ``g cos(theta)`` minus the body-z balance times the along-body force,
-    free of the pole at D = 0 where the climb set's steady speeds run away.
+    free of the pole at D = 0 where the climb set's steady speeds run away; grouped by powers as
+    ``lin0 + lin1 a + quad tt`` (:func:`_coefficients`), two multiply-adds per node of the scan.
     """
-    ax0, az0, kd1, kd2, kl1, kl2, kdl = aero
-    return (kd1 + kd2 * a) * az0 - (kl1 + kl2 * a + kdl * ta * abs(ta)) * ax0
+    return lin0 + lin1 * a + quad * tt
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _scan(nodes, tan_nodes, s, aero, j, nb, record, b_ci, b_lo, b_flo, b_hi):
-    """Bracket candidate ``j``'s roots over the scan nodes clipped at its stall angle ``s``.
+def _coefficients(ax0, az0, kd1, kd2, kl1, kl2, kdl):
+    """``(lin0, lin1, quad)`` of :func:`_balance` from one candidate's constants."""
+    return kd1 * az0 - kl1 * ax0, kd2 * az0 - kl2 * ax0, -kdl * ax0
 
-    Counts the brackets onto ``nb`` and returns the new count; with ``record`` also writes each one
-    (candidate, low end, its residual, high end) at its index of the ``b_*`` arrays.
+
+@njit(cache=True, nogil=True, inline="always")
+def _refine(lo, hi, flo, lin0, lin1, quad):
+    """The root of :func:`_balance` in the bracket [lo, hi] (``flo`` the residual at ``lo``) [rad].
+
+    Newton steps kept inside the bracket (a step that leaves it bisects instead), each shrinking the
+    bracket by the residual's sign; it stops once a step is below 1e-15 rad, where Newton's quadratic
+    convergence has the root to the last bits. Five or six residuals where plain bisection needs ~55
+    (a bracket of the scan's 3e-3 rad halved to a double's resolution), with the same root to ~1e-16
+    rad; a root where the residual only touches zero converges linearly, and :data:`MAX_STEPS` bounds it.
     """
-    if not nodes[0] < s:
-        return nb  # a stall angle below the scan: no interval to scan
-    r0 = _balance(nodes[0], tan_nodes[0], aero)
-    for k in range(nodes.shape[0] - 1):
-        if not nodes[k] < s:
-            break
-        if nodes[k + 1] < s:
-            a1, t1 = nodes[k + 1], tan_nodes[k + 1]
+    x = 0.5 * (lo + hi)
+    for _ in range(MAX_STEPS):
+        t = math.tan(x)
+        f = _balance(x, t * abs(t), lin0, lin1, quad)
+        if f == 0.0:
+            return x
+        if _sign(f) == _sign(flo):
+            lo, flo = x, f
         else:
-            a1, t1 = s, math.tan(s)  # the last interval ends at the stall angle
-        r1 = _balance(a1, t1, aero)
-        if _sign(r0) * _sign(r1) <= 0.0:
-            if record:
-                b_ci[nb], b_lo[nb], b_flo[nb], b_hi[nb] = j, nodes[k], r0, a1
-            nb += 1
-        r0 = r1
+            hi = x
+        df = lin1 + 2.0 * quad * abs(t) * (1.0 + t * t)  # d(tan|tan|)/da = 2 |tan| sec^2
+        step = f / df if df != 0.0 else math.nan
+        xn = x - step
+        if not (lo < xn < hi):  # also for a NaN step
+            xn = 0.5 * (lo + hi)
+            if xn == lo or xn == hi:
+                return xn  # the bracket is down to adjacent doubles
+        elif abs(step) <= 1e-15:
+            return xn
+        x = xn
+    return x
+
+
+@njit(cache=True, nogil=True)
+def _brackets(nodes, tt_nodes, ax0, az0, kd1, kd2, kl1, kl2, kdl, stall, b_ci, b_lo, b_flo, b_hi):
+    """Bracket every candidate's roots over the scan nodes clipped at its stall angle.
+
+    Writes each bracket (candidate, low end, its residual, high end) into the ``b_*`` arrays and returns
+    their number, or -1 when they do not fit (the caller retries with larger arrays).
+    """
+    n_scan = nodes.shape[0]
+    cap = b_ci.shape[0]
+    r = np.empty(n_scan)
+    nb = 0
+    for j in range(ax0.shape[0]):
+        s = stall[j]
+        m = 0  # nodes below the stall angle; the last interval ends at the stall angle itself
+        while m < n_scan and nodes[m] < s:
+            m += 1
+        if m == 0:
+            continue  # a stall angle below the scan (or NaN): no interval to scan
+        lin0, lin1, quad = _coefficients(ax0[j], az0[j], kd1[j], kd2[j], kl1[j], kl2[j], kdl[j])
+        for k in range(m):  # a loop LLVM vectorises
+            r[k] = _balance(nodes[k], tt_nodes[k], lin0, lin1, quad)
+        if m < n_scan:
+            ts = math.tan(s)
+            r_end, a_end = _balance(s, ts * abs(ts), lin0, lin1, quad), s
+        else:
+            r_end, a_end = math.nan, math.nan  # every node is below the stall: the scan ends at the last node
+        for k in range(m if m < n_scan else m - 1):
+            r1 = r[k + 1] if k + 1 < m else r_end
+            if _sign(r[k]) * _sign(r1) <= 0.0:
+                if nb == cap:
+                    return -1
+                b_ci[nb], b_lo[nb], b_flo[nb] = j, nodes[k], r[k]
+                b_hi[nb] = nodes[k + 1] if k + 1 < m else a_end
+                nb += 1
     return nb
 
 
@@ -102,22 +153,22 @@ def steady_roots(ax0, az0, kd1, kd2, kl1, kl2, kdl, stall, n_scan):
     """
     n = ax0.shape[0]
     nodes = np.linspace(-np.pi / 2 + 1e-3, 1.0, n_scan)
-    tan_nodes = np.tan(nodes)
-    # two passes of the scan, one to count the brackets and one to fill them: cheaper than growing
-    # the arrays inside the loop, which numba compiles into a far slower loop
-    nb = 0
-    no_ci, no_x = np.empty(0, np.int64), np.empty(0)
-    for j in range(n):
-        nb = _scan(nodes, tan_nodes, stall[j], (ax0[j], az0[j], kd1[j], kd2[j], kl1[j], kl2[j], kdl[j]), j, nb, False,
-                   no_ci, no_x, no_x, no_x)
-    b_ci = np.empty(nb, np.int64)
-    b_lo = np.empty(nb)
-    b_flo = np.empty(nb)
-    b_hi = np.empty(nb)
-    nb = 0
-    for j in range(n):
-        nb = _scan(nodes, tan_nodes, stall[j], (ax0[j], az0[j], kd1[j], kd2[j], kl1[j], kl2[j], kdl[j]), j, nb, True,
-                   b_ci, b_lo, b_flo, b_hi)
+    tt_nodes = np.empty(n_scan)
+    for k in range(n_scan):
+        t = math.tan(nodes[k])
+        tt_nodes[k] = t * abs(t)
+    # one pass into arrays sized for two brackets a candidate (most have one or two), repeated with
+    # larger ones when they do not fit: growing arrays inside the scan compiles into a far slower loop
+    cap = 2 * n + 16
+    while True:
+        b_ci = np.empty(cap, np.int64)
+        b_lo = np.empty(cap)
+        b_flo = np.empty(cap)
+        b_hi = np.empty(cap)
+        nb = _brackets(nodes, tt_nodes, ax0, az0, kd1, kd2, kl1, kl2, kdl, stall, b_ci, b_lo, b_flo, b_hi)
+        if nb >= 0:
+            break
+        cap *= 4
     alpha = np.empty(nb)
     u_b = np.empty(nb)
     w_b = np.empty(nb)
@@ -126,15 +177,8 @@ def steady_roots(ax0, az0, kd1, kd2, kl1, kl2, kdl, stall, n_scan):
     for m in range(nb):
         j = b_ci[m]
         c = (ax0[j], az0[j], kd1[j], kd2[j], kl1[j], kl2[j], kdl[j])
-        lo, hi, flo = b_lo[m], b_hi[m], b_flo[m]
-        for _ in range(BISECTIONS):
-            mid = 0.5 * (lo + hi)
-            fm = _balance(mid, math.tan(mid), c)
-            if _sign(fm) == _sign(flo):
-                lo, flo = mid, fm
-            else:
-                hi = mid
-        a = 0.5 * (lo + hi)
+        lin0, lin1, quad = _coefficients(ax0[j], az0[j], kd1[j], kd2[j], kl1[j], kl2[j], kdl[j])
+        a = _refine(b_lo[m], b_hi[m], b_flo[m], lin0, lin1, quad)
         alpha[m] = a
         ta = math.tan(a)
         d = kl1[j] + kl2[j] * a + kdl[j] * ta * abs(ta)
