@@ -263,16 +263,27 @@ def _power_findings(power_model) -> list[Finding]:
         f"(least {p[i]:.1f} W at {t[i]:.3f}): a motor there would charge the battery while it flies."))]
 
 
+@lru_cache(maxsize=256)
+def _mode_findings(airframe, mode: str, aero: AeroCoefficients, limits, alpha_range, pitch_range, throttle_range,
+                   entry_airspeed) -> tuple[tuple[Finding, ...], tuple[Finding, ...]]:
+    """One mode's findings of a set: (its coefficients', its steady states').
+
+    Cached on what they depend on (the airframe, that mode's set, the limits): a slider that changes the
+    climb set re-plans with a new set at every step, and the glide's scans need not run again.
+    """
+    still = Params(airframe=airframe, limits=limits, **{mode: aero})  # the airframe's own physics, not the day's wind
+    pitches, throttles, roots = _steady_roots(still, mode, pitch_range, throttle_range)
+    steady = _glide_ratio_findings(still, pitches, roots) if mode == "glide" else []
+    steady += _equilibria_findings(still, mode, pitches, throttles, roots, entry_airspeed)
+    return tuple(_aero_findings(mode, aero, alpha_range)), tuple(steady)
+
+
 @lru_cache(maxsize=128)
 def _set_findings(params: Params, power_model, alpha_range, pitch_range, throttle_range, entry_airspeed) -> tuple[Finding, ...]:
-    still = dataclasses.replace(params, wind=Wind())  # the airframe's own physics, not the day's wind
-    out: list[Finding] = []
-    for mode in _MODES:
-        out += _aero_findings(mode, params.aero(mode), alpha_range)
-    steady = {mode: _steady_roots(still, mode, pitch_range, throttle_range) for mode in _MODES}
-    out += _glide_ratio_findings(still, steady["glide"][0], steady["glide"][2])
-    for mode in _MODES:
-        out += _equilibria_findings(still, mode, *steady[mode], entry_airspeed)
+    parts = {mode: _mode_findings(params.airframe, mode, params.aero(mode), params.limits, alpha_range, pitch_range,
+                                  throttle_range, entry_airspeed) for mode in _MODES}
+    # every mode's coefficient findings first, then every mode's steady-state ones
+    out = [f for mode in _MODES for f in parts[mode][0]] + [f for mode in _MODES for f in parts[mode][1]]
     if power_model is not None:
         out += _power_findings(power_model)
     return tuple(out)
