@@ -99,30 +99,29 @@ def _brackets(nodes, tt_nodes, ax0, az0, kd1, kd2, kl1, kl2, kdl, stall, b_ci, b
     """
     n_scan = nodes.shape[0]
     cap = b_ci.shape[0]
-    r = np.empty(n_scan)
+    r = np.empty(n_scan + 1)
     nb = 0
     for j in range(ax0.shape[0]):
         s = stall[j]
-        m = 0  # nodes below the stall angle; the last interval ends at the stall angle itself
-        while m < n_scan and nodes[m] < s:
-            m += 1
+        # nodes below the stall angle (none for a NaN one); the last interval ends at the stall angle itself
+        m = np.searchsorted(nodes, s) if s == s else 0
         if m == 0:
-            continue  # a stall angle below the scan (or NaN): no interval to scan
+            continue  # a stall angle below the scan: no interval to scan
         lin0, lin1, quad = _coefficients(ax0[j], az0[j], kd1[j], kd2[j], kl1[j], kl2[j], kdl[j])
         for k in range(m):  # a loop LLVM vectorises
             r[k] = _balance(nodes[k], tt_nodes[k], lin0, lin1, quad)
         if m < n_scan:
             ts = math.tan(s)
-            r_end, a_end = _balance(s, ts * abs(ts), lin0, lin1, quad), s
-        else:
-            r_end, a_end = math.nan, math.nan  # every node is below the stall: the scan ends at the last node
-        for k in range(m if m < n_scan else m - 1):
-            r1 = r[k + 1] if k + 1 < m else r_end
-            if _sign(r[k]) * _sign(r1) <= 0.0:
+            r[m] = _balance(s, ts * abs(ts), lin0, lin1, quad)
+        n_int = m if m < n_scan else m - 1  # every node below the stall: the scan ends at the last node
+        for k in range(n_int):
+            r0, r1 = r[k], r[k + 1]
+            # np.sign(r0) * np.sign(r1) <= 0 (a zero at either end brackets; NaN brackets nothing), without branches
+            if ((r0 <= 0.0) & (r1 >= 0.0)) | ((r0 >= 0.0) & (r1 <= 0.0)):
                 if nb == cap:
                     return -1
-                b_ci[nb], b_lo[nb], b_flo[nb] = j, nodes[k], r[k]
-                b_hi[nb] = nodes[k + 1] if k + 1 < m else a_end
+                b_ci[nb], b_lo[nb], b_flo[nb] = j, nodes[k], r0
+                b_hi[nb] = nodes[k + 1] if k + 1 < m else s
                 nb += 1
     return nb
 
