@@ -102,10 +102,12 @@ def all_equilibria(c: ModeConstants, n_scan: int = 801) -> list[list[tuple[float
     """Every equilibrium of each candidate of ``c``: per candidate a list of ``(alpha_rad, u_b, w_b, stable)``
     in increasing alpha (empty where none exists). :func:`equilibria` keeps one of them per candidate."""
     ci, a, u, w, stable = _all_roots(c, n_scan)
-    out: list[list[tuple[float, float, float, bool]]] = [[] for _ in range(c.size)]
-    for k in np.lexsort((a, ci)):
-        out[int(ci[k])].append((float(a[k]), float(u[k]), float(w[k]), bool(stable[k])))
-    return out
+    order = np.lexsort((a, ci))
+    ci = ci[order]
+    roots = list(zip(a[order].tolist(), u[order].tolist(), w[order].tolist(), stable[order].tolist()))
+    # each candidate's roots are a contiguous run of the sorted ones
+    bounds = np.searchsorted(ci, np.arange(c.size + 1)).tolist()
+    return [roots[bounds[i]:bounds[i + 1]] for i in range(c.size)]
 
 
 def solve_equilibrium(c: ModeConstants) -> tuple[float, float] | None:
@@ -183,7 +185,7 @@ def _optimise_slope(params: Params, mode: str, throttle: float, pitch_range: tup
     """
     lo, hi = pitch_range
     grid = np.linspace(lo, hi, 161)
-    best_p, best_score = float("nan"), -np.inf
+    best_p, best_score, best = float("nan"), -np.inf, None
     for _ in range(4):
         ss = steady_state(params, mode, grid, throttle)
         ok = ss.stable & np.isfinite(ss.slope)
@@ -193,15 +195,16 @@ def _optimise_slope(params: Params, mode: str, throttle: float, pitch_range: tup
         i = int(np.argmax(score))
         if score[i] >= best_score:
             best_p, best_score = float(grid[i]), float(score[i])
+            # the flight at the best pitch, kept rather than solved again
+            best = (float(ss.slope[i]), float(ss.airspeed_m_s[i]), float(ss.vx[i]), float(ss.vh[i]))
         a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
         if b <= a:
             break
         grid = np.linspace(a, b, 21)
-    if not np.isfinite(best_p):
+    if best is None:
         nan = float("nan")
         return SlopeOptimum(nan, nan, nan, nan, nan)
-    s = steady_state(params, mode, np.array([best_p]), throttle)
-    return SlopeOptimum(best_p, float(s.slope[0]), float(s.airspeed_m_s[0]), float(s.vx[0]), float(s.vh[0]))
+    return SlopeOptimum(best_p, *best)
 
 
 # The searches depend only on part of the parameters: cache them on that part, so a change of the
