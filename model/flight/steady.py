@@ -14,12 +14,13 @@ roots the stable one (negative trace, positive determinant of the 2x2 Jacobian) 
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
-from model.flight.dynamics import ModeConstants, ground_velocity, mode_constants
+from model.flight.dynamics import ModeConstants, ground_velocity, jacobian_uw, mode_constants
 from model.flight.params import Params
 
 __all__ = ["SteadyState", "equilibria", "all_equilibria", "solve_equilibrium", "steady_state", "SlopeOptimum", "best_glide", "steepest_glide", "best_climb"]
@@ -60,16 +61,77 @@ class SteadyState:
 def _all_roots(c: ModeConstants, n_scan: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Every equilibrium of every candidate: (candidate index, alpha, u_b, w_b, stable), each shape (R,).
 
-    Roots are bracketed by a scan over alpha in (-pi/2, min(1, stall)) and bisected; a root lying on a
-    scan node is bracketed twice and kept once. Compiled (:mod:`model.flight.steady_kernels`).
+    Roots are bracketed by a scan over alpha in (-pi/2, min(1, stall)) and refined; a root lying on a
+    scan node is bracketed twice and kept once. Compiled (:mod:`model.flight.steady_kernels`, a few
+    times faster) once the process has the integrator's kernels loaded, as every fast plan does
+    before its steady searches (:func:`model.planning.planner.plan`); before that in numpy
+    (:func:`_all_roots_numpy`), so that a process that only checks a set (``robird params --check``)
+    does not pay numba's start-up, about a second, for ten milliseconds of scans.
     """
-    from model.flight import steady_kernels  # numba loads on the first steady search, not at import
+    if "model.flight.kernels" not in sys.modules:
+        return _all_roots_numpy(c, n_scan)
+    from model.flight import steady_kernels
 
     def col(x: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(x, dtype=float)
 
     return steady_kernels.steady_roots(col(c.ax0), col(c.az0), col(c.kd1), col(c.kd2), col(c.kl1), col(c.kl2), col(c.kdl),
                                        col(c.stall_alpha), int(n_scan))
+
+
+def _all_roots_numpy(c: ModeConstants, n_scan: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_all_roots` in numpy, vectorised over the candidates (roots in no particular order).
+
+    The same brackets as the compiled scan, each bisected 60 times (the same roots to ~1e-16 rad).
+    """
+    n = c.size
+    alpha = np.linspace(-np.pi / 2 + 1e-3, 1.0, n_scan)[:, None] * np.ones((1, n))
+    alpha = np.minimum(alpha, c.stall_alpha[None, :])  # scan up to each candidate's stall angle
+
+    def drag_lift(a, cc):
+        ta = np.tan(a)
+        return cc.kd1 + cc.kd2 * a, cc.kl1 + cc.kl2 * a + cc.kdl * ta * np.abs(ta)
+
+    def residual(a, cc):
+        # body-x balance times g cos(theta) minus body-z balance times the along-body force: free of
+        # the pole at D = 0 where the climb set's steady speeds run away
+        cd, d = drag_lift(a, cc)
+        return cd * cc.az0 - d * cc.ax0
+
+    r = residual(alpha, c)  # (n_scan, N)
+    sign_change = (np.sign(r[:-1]) * np.sign(r[1:]) <= 0) & (alpha[1:] > alpha[:-1])
+    ri, ci = np.nonzero(sign_change)
+    empty = np.zeros(0)
+    if not ri.size:
+        return np.zeros(0, dtype=int), empty, empty, empty, np.zeros(0, dtype=bool)
+    lo = alpha[ri, ci].copy()
+    hi = alpha[ri + 1, ci].copy()
+    sub = c.take(ci)
+    flo = r[ri, ci]
+    for _ in range(60):  # bisection of every bracket of every candidate at once
+        mid = 0.5 * (lo + hi)
+        fm = residual(mid, sub)
+        left = np.sign(fm) == np.sign(flo)
+        lo = np.where(left, mid, lo)
+        flo = np.where(left, fm, flo)
+        hi = np.where(left, hi, mid)
+    a = 0.5 * (lo + hi)
+    _, d = drag_lift(a, sub)
+    valid = (d > 0) & (sub.az0 > 0)  # u_b^2 = g cos(theta) / (k D) needs D > 0
+    if valid.any():
+        # a root on a scan node is bracketed by both intervals beside it: keep one of the twins
+        dup = np.zeros(a.size, dtype=bool)
+        order = np.lexsort((a, ci))
+        same = (ci[order][1:] == ci[order][:-1]) & (np.abs(np.diff(a[order])) < 1e-9)
+        dup[order[1:][same]] = True
+        valid &= ~dup
+    keep = np.nonzero(valid)[0]
+    a, ci, d, sub = a[keep], ci[keep], d[keep], sub.take(keep)
+    u = np.sqrt(sub.az0 / d)
+    w = u * np.tan(a)
+    j_uu, j_uw, j_wu, j_ww = jacobian_uw(np.stack([u, w, 0 * u, 0 * u]), sub)
+    stable = (j_uu + j_ww < 0) & (j_uu * j_ww - j_uw * j_wu > 0)
+    return ci, a, u, w, stable
 
 
 def equilibria(c: ModeConstants, n_scan: int = 801) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -119,6 +119,17 @@ def _integrator(integrator: str | Integrator, should_stop: Callable[[], bool] | 
     return _StopChecked(integ, should_stop)
 
 
+def _load_kernels(integ: Integrator) -> None:
+    """Load the compiled kernels before a fast plan's steady searches.
+
+    Its climbs load them anyway; loaded first, the steady searches use the compiled scans too
+    (:func:`model.flight.steady._all_roots`), from a process's first plan on, so a set's searches give
+    the same bits whichever plan of a process meets it first.
+    """
+    if integ.name == "fast":
+        from model.flight import kernels  # noqa: F401
+
+
 # --------------------------------------------------------------------------------------------------
 # the engine: climb, search the switch time, glide
 
@@ -635,6 +646,7 @@ def plan(
     pr = tuple(float(v) for v in scenario.grid.pitch_range_rad)
     gr = tuple(float(v) for v in scenario.glide_pitch_range_rad)
     thr_max = float(scenario.grid.thrust_range[1])
+    _load_kernels(integ)
     glide = best_glide(p_int, gr)
     steep = steepest_glide(p_int, gr)
     climb_lim = best_climb(p_int, thr_max, pr)
@@ -757,6 +769,7 @@ def evaluate_candidates(
         raise ValueError("goal_m: straight above or below the start, unreachable in 2D")
     frame = _frame_of(scenario)
     p_int = _mirrored(params, frame.sign)
+    _load_kernels(integ)
     glide = best_glide(p_int, tuple(float(v) for v in scenario.glide_pitch_range_rad))
     if not glide.exists:
         raise ValueError("params.glide: no stable steady glide in the glide pitch range")
