@@ -3,6 +3,7 @@
     python benchmarks/bench_startup.py                 # 7 rounds of every command
     python benchmarks/bench_startup.py --repeats 11 --importtime
     python benchmarks/bench_startup.py --reference     # also the 61 x 41 surface against the reference planner
+    python benchmarks/bench_startup.py --only surface --reference --preset seed-2018 --pitch-range -0.4 0.4
     python benchmarks/bench_startup.py --before DIR    # also each robird command of another source tree
 
 A user or a script meets ``robird`` as a whole process, so this times whole processes: each command
@@ -15,7 +16,8 @@ baseline, ``robird plan`` on the default grid within twice the second.
 ``--importtime`` adds, for each ``robird`` command, the heaviest imports of one run by ``python -X
 importtime`` (cumulative microseconds). ``--reference`` times the reference planner (``solve_ivp``, the
 seed's method) per candidate on a 7 x 5 sample of the surface's ranges in this process and reports how many of its candidates
-fit into the time of the whole 61 x 41 surface process, per candidate. ``--before DIR`` adds, for every
+fit into the time of the whole 61 x 41 surface process, per candidate; ``--preset`` and ``--pitch-range``
+set both the surface's and the reference's (issue 12's figure is on the seed's set and grid range). ``--before DIR`` adds, for every
 ``robird`` command, the same command run as ``python -m model`` in another source tree (an export of an
 earlier commit, say ``git archive COMMIT | tar -x -C DIR``), timed in the same rounds.
 """
@@ -44,9 +46,13 @@ def _robird() -> list[str]:
     return [found] if found else [sys.executable, "-m", "model"]
 
 
-def commands() -> dict[str, list[str]]:
-    """Label -> argv of every process timed; the first two are the baselines."""
+def commands(surface_args: tuple[str, ...] = ()) -> dict[str, list[str]]:
+    """Label -> argv of every process timed; the first two are the baselines.
+
+    ``surface_args`` are added to the surface's command (a preset, a pitch range).
+    """
     py, rb = sys.executable, _robird()
+    surface = " ".join(("robird study surface --pitches 61 --thrusts 41", *surface_args, "--json"))
     return {
         "python -c 'import numpy'": [py, "-c", "import numpy"],
         "python -c 'import numpy, scipy.integrate'": [py, "-c", "import numpy, scipy.integrate"],
@@ -55,8 +61,7 @@ def commands() -> dict[str, list[str]]:
         "robird study reach --help": rb + ["study", "reach", "--help"],
         "robird plan --json (default grid)": rb + ["plan", "--json"],
         "robird plan --preset calibrated --json": rb + ["plan", "--preset", "calibrated", "--json"],
-        "robird study surface --pitches 61 --thrusts 41 --json": rb + ["study", "surface", "--pitches", "61", "--thrusts",
-                                                                      "41", "--json", "--quiet"],
+        surface: rb + ["study", "surface", "--pitches", "61", "--thrusts", "41", *surface_args, "--json", "--quiet"],
         "robird study reach --cells 10 10 --json": rb + ["study", "reach", "--cells", "10", "10", "--json", "--quiet"],
     }
 
@@ -95,21 +100,25 @@ def heaviest_imports(argv: list[str], top: int = 8) -> list[tuple[str, float]]:
     return sorted(rows, key=lambda r: -r[1])[:top]
 
 
-def reference_seconds_per_candidate(n_pitch: int = 7, n_thrust: int = 5) -> float:
+def reference_seconds_per_candidate(n_pitch: int = 7, n_thrust: int = 5, preset: str | None = None,
+                                    pitch_range: tuple[float, float] | None = None) -> float:
     """The reference planner's time per candidate on the surface's own ranges, sampled coarsely [s].
 
     The surface's 2501 candidates would take the reference minutes, so it plans a 7 x 5 grid over the
-    same pitch and throttle ranges (default scenario and preset): a sample of the same mix of
-    candidates (stalled, never high enough, feasible), not only the cheap ones at the edges.
+    same pitch and throttle ranges (default scenario; the surface's preset and pitch range, default
+    the defaults): a sample of the same mix of candidates (stalled, never high enough, feasible), not
+    only the cheap ones at the edges.
     """
     sys.path.insert(0, str(ROOT))
+    from model.flight.presets import DEFAULT_PRESET, get_preset
     from model.planning.planner import Grid, Scenario, plan
 
     full = Grid()
-    scenario = Scenario(grid=Grid(n_pitch=n_pitch, pitch_range_rad=full.pitch_range_rad, n_thrust=n_thrust,
+    scenario = Scenario(grid=Grid(n_pitch=n_pitch, pitch_range_rad=pitch_range or full.pitch_range_rad, n_thrust=n_thrust,
                                   thrust_range=full.thrust_range))
+    params = get_preset(preset or DEFAULT_PRESET)
     t = time.perf_counter()
-    plan(scenario, integrator="reference", refine=False, trajectories=False)
+    plan(scenario, params, integrator="reference", refine=False, trajectories=False)
     return (time.perf_counter() - t) / (n_pitch * n_thrust)
 
 
@@ -121,9 +130,14 @@ def main() -> int:
     ap.add_argument("--importtime", action="store_true", help="also list the heaviest imports of each robird command")
     ap.add_argument("--reference", action="store_true", help="also time the reference planner per candidate (~20 s)")
     ap.add_argument("--before", metavar="DIR", type=Path, help="also time each robird command in this source tree")
+    ap.add_argument("--preset", help="the surface's and the reference's preset (default: the default preset)")
+    ap.add_argument("--pitch-range", nargs=2, type=float, metavar=("LO", "HI"),
+                    help="the surface's and the reference's pitch range [rad] (default: the default grid's)")
     ap.add_argument("--json", action="store_true", help="print the medians as JSON")
     args = ap.parse_args()
-    cmds = commands()
+    surface_args = ((("--preset", args.preset) if args.preset else ())
+                    + (("--pitch-range", *(repr(v) for v in args.pitch_range)) if args.pitch_range else ()))
+    cmds = commands(surface_args)
     labels = list(cmds)
     if args.only:
         labels = labels[:2] + [k for k in labels[2:] if any(t in k for t in args.only)]
@@ -148,7 +162,8 @@ def main() -> int:
     out = {"repeats": args.repeats, "median_s": med, "ratio_numpy": {k: v / b1 for k, v in med.items()},
            "ratio_numpy_scipy_integrate": {k: v / b2 for k, v in med.items()}}
     if args.reference:
-        ref = reference_seconds_per_candidate()
+        ref = reference_seconds_per_candidate(preset=args.preset,
+                                              pitch_range=tuple(args.pitch_range) if args.pitch_range else None)
         surf = next((k for k in labels if "surface" in k), None)
         if surf is not None:
             per = med[surf] / (61 * 41)

@@ -11,13 +11,14 @@ point group (the dashboard registers ``robird dashboard`` that way, so model/ ne
 from __future__ import annotations
 
 import argparse
+import gc
 import re
 import sys
 from typing import Callable, Sequence
 
 from model.cli.options import CliError
 
-__all__ = ["main", "build_parser", "CliError"]
+__all__ = ["main", "run", "build_parser", "CliError"]
 
 
 # What argparse takes for a negative number rather than an option: its own pattern misses exponents
@@ -99,5 +100,31 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
 
 
+#: Collections of the middle generation between two full ones while ``robird`` runs; Python's default is 10.
+FULL_COLLECTION_EVERY = 100
+
+
+def run() -> int:
+    """The ``robird`` process (the console script and ``python -m model``): :func:`main`, with Python's
+    garbage collector set for a process that is mostly start-up.
+
+    Most objects of a command's process are made by its imports (numba's typing and lowering tables above
+    all) and live until it ends, and every full collection traverses them all again: two during numba's
+    start-up and one when the interpreter exits, about a tenth of a 61 x 41 surface's process. So a full
+    collection waits for 100 collections of the middle generation instead of 10 (cyclic garbage still
+    goes, only later: a long ``robird dashboard`` collects in full about every 700,000 net allocations of
+    container objects instead of every 70,000), and what
+    is left is frozen before the interpreter exits, whose final collection then skips it (the process's
+    memory goes back to the system anyway). :func:`main` itself, as tests call it in-process, keeps the
+    collector as it finds it.
+    """
+    young, middle, _ = gc.get_threshold()
+    gc.set_threshold(young, middle, FULL_COLLECTION_EVERY)
+    try:
+        return main()
+    finally:
+        gc.freeze()
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(run())

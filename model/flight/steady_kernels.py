@@ -90,7 +90,7 @@ def _refine(lo, hi, flo, lin0, lin1, quad):
     return x
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _brackets(nodes, tt_nodes, ax0, az0, kd1, kd2, kl1, kl2, kdl, stall, b_ci, b_lo, b_flo, b_hi):
     """Bracket every candidate's roots over the scan nodes clipped at its stall angle.
 
