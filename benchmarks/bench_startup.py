@@ -164,13 +164,14 @@ def main() -> int:
     if args.reference:
         ref = reference_seconds_per_candidate(preset=args.preset,
                                               pitch_range=tuple(args.pitch_range) if args.pitch_range else None)
-        surf = next((k for k in labels if "surface" in k), None)
-        if surf is not None:
+        for surf in (k for k in labels if "surface" in k):  # this tree's, and the --before tree's
             per = med[surf] / (61 * 41)
-            print(f"  reference planner: {ref:.3f} s per candidate; the surface process: {per * 1e3:.3f} ms per candidate, "
+            which = "the before tree's surface process" if surf.startswith("before: ") else "the surface process"
+            print(f"  reference planner: {ref:.3f} s per candidate; {which}: {per * 1e3:.3f} ms per candidate, "
                   f"{ref / per:.0f} x the reference")
+            key = "before_surface_process_vs_reference" if surf.startswith("before: ") else "surface_process_vs_reference"
             out["reference_s_per_candidate"] = ref
-            out["surface_process_vs_reference"] = ref / per
+            out[key] = ref / per
     if args.importtime:
         for label in [k for k in labels[2:] if not k.startswith("before: ")]:
             rows = heaviest_imports(cmds[label])
