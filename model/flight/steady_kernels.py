@@ -2,16 +2,17 @@
 
 One call finds every equilibrium of every candidate: per candidate a scan of the residual over alpha in
 (-pi/2, min(1, stall)) brackets the roots, each bracket is refined to its root, and each root gets its
-airspeeds and its stability, the same brackets and roots (to ~1e-16 rad) as the vectorised numpy
-version this replaced, whose ~60 array passes per call made a new coefficient set's steady searches
-cost more than the plan's climbs. The scan's nodes are shared by all candidates (a linspace clipped at
-each candidate's stall angle), so their tangents are computed once per call; the residual is grouped
-so that a node costs two multiply-adds; the bracket is refined by safeguarded Newton steps (about six
-residuals) instead of 60 bisections.
+airspeeds and its stability: the same brackets and roots (to ~1e-16 rad) as the vectorised numpy scan
+(:func:`model.flight.steady._all_roots_numpy`, which a process uses until it has loaded numba), whose
+~60 array passes per call made a new coefficient set's steady searches cost more than the plan's
+climbs. The scan's nodes are shared by all candidates (a linspace clipped at each candidate's stall
+angle), so their tangents are computed once per call; the residual is grouped so that a node costs two
+multiply-adds; each bracket is refined by safeguarded Newton steps (about six residuals) instead of 60
+bisections.
 
 Why compiled: a coefficient slider re-plans with a new set at every step, and each plan runs the
-steepest-climb search (225 candidates in four calls) and the physical checks' scans (186 climb
-candidates); compiled they cost a millisecond or two instead of tens.
+steepest-climb search (224 candidates in four calls) and the physical checks' scans of the climb set
+(186 candidates); compiled they cost well under a millisecond instead of several.
 """
 
 from __future__ import annotations
@@ -108,7 +109,7 @@ def _brackets(nodes, tt_nodes, ax0, az0, kd1, kd2, kl1, kl2, kdl, stall, b_ci, b
         if m == 0:
             continue  # a stall angle below the scan: no interval to scan
         lin0, lin1, quad = _coefficients(ax0[j], az0[j], kd1[j], kd2[j], kl1[j], kl2[j], kdl[j])
-        for k in range(m):  # a loop LLVM vectorises
+        for k in range(m):  # a loop without branches
             r[k] = _balance(nodes[k], tt_nodes[k], lin0, lin1, quad)
         if m < n_scan:
             ts = math.tan(s)
