@@ -616,8 +616,9 @@ def plan(
         Sample the flight of every ok candidate.
     checks : bool
         Run the physical checks of the set and of the flown plan (``PlanResult.findings``). A new
-        coefficient set's checks cost about a fifth of its plan; studies skip them for the variants
-        and draws whose findings they do not report.
+        coefficient set's checks cost a few percent of its plan (those of the mode whose set changed;
+        each mode's are cached on its own set); studies skip them for the variants and draws whose
+        findings they do not report.
     climbs : ClimbCache, optional
         Climbs shared with other plans of goals at the same x (a reach map's column); the result is the
         same with or without.
