@@ -110,13 +110,13 @@ def run() -> int:
 
     Most objects of a command's process are made by its imports (numba's typing and lowering tables above
     all) and live until it ends, and every full collection traverses them all again: two during numba's
-    start-up and one when the interpreter exits, about a tenth of a 61 x 41 surface's process. So a full
-    collection waits for 100 collections of the middle generation instead of 10 (cyclic garbage still
-    goes, only later: a long ``robird dashboard`` collects in full about every 700,000 net allocations of
-    container objects instead of every 70,000), and what
-    is left is frozen before the interpreter exits, whose final collection then skips it (the process's
-    memory goes back to the system anyway). :func:`main` itself, as tests call it in-process, keeps the
-    collector as it finds it.
+    start-up and one when the interpreter exits. So a full collection waits for 100 collections of the
+    middle generation instead of 10 (cyclic garbage still goes, only later: a long ``robird dashboard``
+    collects in full about every 700,000 net allocations of container objects instead of every 70,000),
+    and what is left is frozen before the interpreter exits, whose final collection then skips it (the
+    process's memory goes back to the system anyway). The seed set's 61 x 41 surface process takes a
+    sixth less (``benchmarks/bench_startup.py``). :func:`main` itself, as tests call it in-process, keeps
+    the collector as it finds it.
     """
     young, middle, _ = gc.get_threshold()
     gc.set_threshold(young, middle, FULL_COLLECTION_EVERY)

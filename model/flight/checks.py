@@ -42,7 +42,7 @@ import numpy as np
 
 from model.flight.dynamics import initial_state, mode_constants
 from model.flight.integrate import FastIntegrator, RunStatus
-from model.flight.params import AeroCoefficients, Params, Wind, validate_params
+from model.flight.params import AeroCoefficients, Params, validate_params
 from model.flight.steady import all_equilibria, steady_state
 
 __all__ = [
