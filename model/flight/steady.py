@@ -14,6 +14,7 @@ roots the stable one (negative trace, positive determinant of the 2x2 Jacobian) 
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -60,8 +61,28 @@ class SteadyState:
 def _all_roots(c: ModeConstants, n_scan: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Every equilibrium of every candidate: (candidate index, alpha, u_b, w_b, stable), each shape (R,).
 
-    Roots are bracketed by a scan over alpha in (-pi/2, min(1, stall)) and bisected; a root lying on a
-    scan node is bracketed twice and kept once.
+    Roots are bracketed by a scan over alpha in (-pi/2, min(1, stall)) and refined; a root lying on a
+    scan node is bracketed twice and kept once. Compiled (:mod:`model.flight.steady_kernels`, a few
+    times faster) once the process has the integrator's kernels loaded, as every fast plan does
+    before its steady searches (:func:`model.planning.planner.plan`); before that in numpy
+    (:func:`_all_roots_numpy`), so that a process that only checks a set (``robird params --check``)
+    does not pay numba's start-up, about a second, for ten milliseconds of scans.
+    """
+    if "model.flight.kernels" not in sys.modules:
+        return _all_roots_numpy(c, n_scan)
+    from model.flight import steady_kernels
+
+    def col(x: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(x, dtype=float)
+
+    return steady_kernels.steady_roots(col(c.ax0), col(c.az0), col(c.kd1), col(c.kd2), col(c.kl1), col(c.kl2), col(c.kdl),
+                                       col(c.stall_alpha), int(n_scan))
+
+
+def _all_roots_numpy(c: ModeConstants, n_scan: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_all_roots` in numpy, vectorised over the candidates (roots in no particular order).
+
+    The same brackets as the compiled scan, each bisected 60 times (the same roots to ~1e-16 rad).
     """
     n = c.size
     alpha = np.linspace(-np.pi / 2 + 1e-3, 1.0, n_scan)[:, None] * np.ones((1, n))
@@ -143,10 +164,12 @@ def all_equilibria(c: ModeConstants, n_scan: int = 801) -> list[list[tuple[float
     """Every equilibrium of each candidate of ``c``: per candidate a list of ``(alpha_rad, u_b, w_b, stable)``
     in increasing alpha (empty where none exists). :func:`equilibria` keeps one of them per candidate."""
     ci, a, u, w, stable = _all_roots(c, n_scan)
-    out: list[list[tuple[float, float, float, bool]]] = [[] for _ in range(c.size)]
-    for k in np.lexsort((a, ci)):
-        out[int(ci[k])].append((float(a[k]), float(u[k]), float(w[k]), bool(stable[k])))
-    return out
+    order = np.lexsort((a, ci))
+    ci = ci[order]
+    roots = list(zip(a[order].tolist(), u[order].tolist(), w[order].tolist(), stable[order].tolist()))
+    # each candidate's roots are a contiguous run of the sorted ones
+    bounds = np.searchsorted(ci, np.arange(c.size + 1)).tolist()
+    return [roots[bounds[i]:bounds[i + 1]] for i in range(c.size)]
 
 
 def solve_equilibrium(c: ModeConstants) -> tuple[float, float] | None:
@@ -224,7 +247,7 @@ def _optimise_slope(params: Params, mode: str, throttle: float, pitch_range: tup
     """
     lo, hi = pitch_range
     grid = np.linspace(lo, hi, 161)
-    best_p, best_score = float("nan"), -np.inf
+    best_p, best_score, best = float("nan"), -np.inf, None
     for _ in range(4):
         ss = steady_state(params, mode, grid, throttle)
         ok = ss.stable & np.isfinite(ss.slope)
@@ -234,15 +257,16 @@ def _optimise_slope(params: Params, mode: str, throttle: float, pitch_range: tup
         i = int(np.argmax(score))
         if score[i] >= best_score:
             best_p, best_score = float(grid[i]), float(score[i])
+            # the flight at the best pitch, kept rather than solved again
+            best = (float(ss.slope[i]), float(ss.airspeed_m_s[i]), float(ss.vx[i]), float(ss.vh[i]))
         a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
         if b <= a:
             break
         grid = np.linspace(a, b, 21)
-    if not np.isfinite(best_p):
+    if best is None:
         nan = float("nan")
         return SlopeOptimum(nan, nan, nan, nan, nan)
-    s = steady_state(params, mode, np.array([best_p]), throttle)
-    return SlopeOptimum(best_p, float(s.slope[0]), float(s.airspeed_m_s[0]), float(s.vx[0]), float(s.vh[0]))
+    return SlopeOptimum(best_p, *best)
 
 
 # The searches depend only on part of the parameters: cache them on that part, so a change of the
