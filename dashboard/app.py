@@ -38,7 +38,7 @@ from typing import Any, Callable, Sequence
 from model.flight.params import Params, load_params
 from model.flight.presets import DEFAULT_PRESET, get_preset, preset_names
 
-from dashboard import downloads
+from dashboard import downloads, plot_guard
 from dashboard import figures as F
 from dashboard.camera import CameraView
 from dashboard import leg as G
@@ -65,6 +65,7 @@ from dashboard.persist import STORAGE_KEY, scenario_from_json, scenario_json
 from dashboard.scene import SceneView, frame_camera, track_segments
 from dashboard.session import (
     JOB_TIME_LIMIT_S,
+    MAX_AUTOPILOT_UPLOAD_BYTES,
     MAX_LOGS,
     MAX_UPLOAD_BYTES,
     Frame,
@@ -73,7 +74,10 @@ from dashboard.session import (
     Session,
     default_segment,
     load_log,
+    upload_is_autopilot_log,
 )
+from dashboard.reach import (DEFAULT_REACH_CELLS_DASHBOARD, ReachRunner, format_reach, reach_panel_figure,
+                             reach_request)
 from dashboard.studies import study_api, summarize
 
 __all__ = ["DashboardApp", "ClientApp", "DEFAULT_HOST", "DEFAULT_PORT", "default_log_path", "PLOT_PANEL_WIDTH"]
@@ -85,6 +89,9 @@ DEFAULT_PORT = 8080
 PLOT_PANEL_WIDTH = 300
 _ROOT = Path(__file__).resolve().parent.parent
 _NO_LOG = "(none)"
+REACH_OFF_TEXT = ("<small>Switch the map on to see, for every goal cell of the plane around A and B, the energy of "
+                  "the cheapest plan from A (one plan per cell, in the background; re-planning never waits for "
+                  "it, and it starts again when the inputs change).</small>")
 _MAX_MESSAGE = 300
 
 
@@ -150,7 +157,8 @@ class ClientApp:
             time.sleep(0.005)
         client.flush()
         with client.atomic():
-            panels = Panels(client.gui, inputs, list(self.session.coef_sets), MAX_UPLOAD_BYTES / 2**20, MAX_LOGS)
+            panels = Panels(client.gui, inputs, list(self.session.coef_sets), MAX_UPLOAD_BYTES / 2**20, MAX_LOGS,
+                            autopilot_cap_mb=MAX_AUTOPILOT_UPLOAD_BYTES / 2**20)
             self._build_plot_panel(client.gui)
         with self._text_lock:
             self.panels = panels
@@ -245,6 +253,7 @@ class ClientApp:
                                                        "*Sensitivity* tab.")
                 self._placeholders[name] = gui.add_markdown("<small>The plot follows the first plan.</small>")
         self._add_map_tab(gui)
+        self._build_reach_tab(gui)
         self.plot_panel.dock_left()
         self.plot_panel.set_width(PLOT_PANEL_WIDTH)
         self._layout_until = time.monotonic() + 60.0
@@ -267,6 +276,7 @@ class ClientApp:
 
     def _build_plots(self) -> None:
         gui = self.client.gui
+        plot_guard.install(self.client)  # before plotly.js: a plot purged mid-draw must not throw in the page
         with self.plot_tabs["Velocity"]:
             # viser sizes a plot by its width x aspect (the layout's height is ignored): the aspects leave
             # each plot area ~250 px tall inside the figures' fixed margins
@@ -555,6 +565,7 @@ class ClientApp:
         self._click(p.dl_study_html, lambda: self.download(downloads.study_html(self.study, self.study_baseline)))
         self._wire_constraints()
         self._wire_map()
+        self._wire_reach()
 
     def _wire_constraints(self) -> None:
         """The minimum altitude and the minimum arrival airspeed (issue 13)."""
@@ -731,6 +742,7 @@ class ClientApp:
         if frame.error and frame.error != self._last_error:
             self.notify("Invalid input", frame.error)
         self._last_error = frame.error
+        self._reach_inputs_changed(frame.inputs)
 
     def _draw_text(self, frame: Frame) -> None:
         p, r = self.panels, frame.result
@@ -786,6 +798,7 @@ class ClientApp:
             self._show_logs(frame)
             self._place_robird(frame)
         self._store(frame.inputs)
+        self._guard("Reach map", lambda: self._reach_follow(frame.inputs))
         sp = frame.inputs.surface_power
         jobs = [
             ("velocity", (r, frame.selected, frame.overlay),
@@ -912,19 +925,24 @@ class ClientApp:
             self.panels.log_status.content = text
 
     def upload(self, name: str, content: bytes) -> None:
-        """Check an uploaded CSV with the model's loader; a bad one is said in the Logs tab and a
-        notification, never a crash."""
+        """Check an uploaded log (CSV, or an autopilot log: .bin, .log, .tlog, .ulg) with the model's
+        loader; a bad one is said in the Logs tab and a notification, never a crash."""
         shown = md_escape(name, 80)
-        if len(content) > MAX_UPLOAD_BYTES:
-            msg = (f"{name[:80]}: {len(content) / 2**20:.1f} MB is over the {MAX_UPLOAD_BYTES / 2**20:.0f} MB "
-                   "limit for uploaded logs; cut the log to the flights you need.")
+        autopilot = upload_is_autopilot_log(name, content)
+        cap = MAX_AUTOPILOT_UPLOAD_BYTES if autopilot else MAX_UPLOAD_BYTES
+        if len(content) > cap:
+            kind = "autopilot logs" if autopilot else "uploaded CSV logs"
+            hint = ("; load a longer log with robird dashboard --log FILE (read from disk)" if autopilot
+                    else "; cut the log to the flights you need")
+            msg = (f"{name[:80]}: {len(content) / 2**20:.1f} MB is over the {cap / 2**20:.0f} MB "
+                   f"limit for {kind}{hint}.")
             self._log_status(f"**Refused** {shown}: {len(content) / 2**20:.1f} MB is over the "
-                             f"{MAX_UPLOAD_BYTES / 2**20:.0f} MB limit.")
+                             f"{cap / 2**20:.0f} MB limit for {kind}.")
             self.notify("Upload refused", msg)
             return
         self._log_status(f"Checking {shown} ...")
         try:
-            log = load_log(content, name=name)
+            log = load_log(content, name=name)  # refused by the loader, too, above the cap of its kind
         except ImportError:
             self.notify("Logs unavailable", "This installation has no flight-log loader (model.logs.load_log).")
             return
@@ -958,17 +976,19 @@ class ClientApp:
         """Replace this tab's scenario (keeping its logs and view choices) and set every control on it."""
         s, p = self.session, self.panels
         keep = {"log": s.inputs.log, "segment": s.inputs.segment, "surface_power": s.inputs.surface_power}
-        s.modify(lambda i: G.with_goal_position(dataclasses.replace(inputs, **keep)))
-        latest = s.inputs
+        latest = G.with_goal_position(dataclasses.replace(inputs, **keep))
+        # the controls first, the session after: the page gets the new values before the plan drawn for
+        # them (its "update #N"); the other way round a plan from the shared cache could overtake them
         with self.client.atomic():
             p.set_options(p.coef_set, list(s.coef_sets), latest.coef_set)
             p.set_points(latest.start_m, latest.goal_m)
             p.set_flight(latest)
-            p.recentre_coefficients(latest.params, s.base_params())
+            p.recentre_coefficients(latest.params, s.base_params(latest))
             p.set_airframe(latest.params)
             p.set_constraints(latest)
             p.set_leg(latest)
             self.scene.set_handles(latest.start_m, latest.goal_m)
+        s.modify(lambda i: latest)
         self.camera.frame(latest.start_m, latest.goal_m)
 
     def run_fit(self) -> None:
@@ -1067,6 +1087,127 @@ class ClientApp:
     def close(self) -> None:
         self._fly_stop.set()
         self.session.close()
+        if getattr(self, "reach", None) is not None:
+            self.reach.close()
+
+    # ------------------------------------------------------------------------------------------
+    # the reach map (issue 12): a tab of the plot panel, computed on its own thread (dashboard/reach.py)
+
+    def _build_reach_tab(self, gui) -> None:
+        L = LIMITS
+        nx, nh = DEFAULT_REACH_CELLS_DASHBOARD
+        self._reach_cells = [nx, nh]
+        self._reach_shown: tuple[Any, Any] | None = None  # (request, ReachMap) of the map on screen
+        self._reach_drawn: tuple | None = None  # (map, goal) of the figure sent
+        self.fig_reach = None
+        self._reach_lock = threading.Lock()
+        self.reach_tab = self.plot_panel.add_tab("Reach")
+        with self.reach_tab:
+            self.reach_on = gui.add_checkbox("Map the reach from A", False,
+                                             hint="The cheapest plan from A to every cell of the plane, computed in "
+                                                  "the background and again whenever the inputs change")
+            self.reach_nx = gui.add_slider(L["reach_nx"].label, int(L["reach_nx"].lo), int(L["reach_nx"].hi), 1, nx)
+            self.reach_nh = gui.add_slider(L["reach_nh"].label, int(L["reach_nh"].lo), int(L["reach_nh"].hi), 1, nh)
+            self.reach_progress = gui.add_progress_bar(0.0, visible=False)
+            self.reach_md = gui.add_markdown(REACH_OFF_TEXT)
+        self.reach = ReachRunner(self._reach_progress, self._reach_done, self._reach_stopped)
+
+    def _wire_reach(self) -> None:
+        L = LIMITS
+
+        def cells(axis: int):
+            def apply(v: float) -> None:
+                self._reach_cells[axis] = int(v)
+                self._reach_follow()
+            return apply
+
+        self._choice(self.reach_on, lambda v: self._reach_follow(), lambda: bool(self.reach_on.value))
+        self._number(self.reach_nx, L["reach_nx"], cells(0))
+        self._number(self.reach_nh, L["reach_nh"], cells(1))
+
+    def _reach_request(self, inputs: Inputs):
+        """The map the tab's inputs ask for; None when the map is off or the inputs are invalid."""
+        if not bool(self.reach_on.value):
+            return None
+        try:
+            return reach_request(inputs, *self._reach_cells)
+        except ValueError:
+            return None
+
+    def _reach_inputs_changed(self, inputs: Inputs) -> None:
+        """Every new input: a map of other inputs stops at its next block of cells (it restarts, for the
+        newest inputs, once they rest: :meth:`_reach_follow`)."""
+        if getattr(self, "reach", None) is None:  # the first paths go out before the panels exist
+            return
+        if self.reach.invalidate(self._reach_request(inputs)):
+            self.reach_md.content = "Stopped: the inputs changed. The map follows once they rest."
+
+    def _reach_follow(self, inputs: Inputs | None = None) -> None:
+        """Start the map of the settled inputs unless it is on screen or running (then only B's marker moves)."""
+        inputs = self.session.inputs if inputs is None else inputs
+        req = self._reach_request(inputs)
+        self.reach.invalidate(req)
+        if req is None:
+            self.reach_progress.visible = False
+            with self._reach_lock:  # an earlier map is no map of these inputs: hidden until a new one is drawn
+                if self.fig_reach is not None and self._reach_drawn is not None:
+                    self.fig_reach.visible = False
+                    self._reach_drawn = None
+            if not bool(self.reach_on.value):
+                self.reach_md.content = REACH_OFF_TEXT
+            else:
+                self.reach_md.content = "No map: the inputs are invalid (see the warnings)."
+            return
+        if self._reach_shown is not None and self._reach_shown[0] == req:
+            self._draw_reach(inputs.goal_m)
+            return
+        if self.reach.submit(req):
+            with self.client.atomic():
+                self.reach_progress.value = 0.0
+                self.reach_progress.visible = True
+                self.reach_md.content = (f"Computing the reach map: {req.cells[0] * req.cells[1]} cells, one plan each "
+                                         "...")
+
+    def _reach_progress(self, req, done: int, total: int) -> None:
+        if req != self.reach.running:
+            return
+        with self.client.atomic():
+            self.reach_progress.value = 100.0 * done / max(total, 1)
+            self.reach_md.content = f"Computing the reach map: {done} of {total} cells ..."
+
+    def _reach_done(self, req, reach, err) -> None:
+        self.reach_progress.visible = False
+        if err is not None:
+            msg = _one_line(f"{type(err).__name__}: {err}")
+            self.reach_md.content = f"Reach map failed: {md_escape(msg)}"
+            self.notify("Reach map failed", msg)
+            return
+        self._reach_shown = (req, reach)
+        self._draw_reach(self.session.inputs.goal_m)
+        self.reach_md.content = format_reach(reach)
+
+    def _reach_stopped(self, req) -> None:
+        if not self.reach.busy():
+            self.reach_progress.visible = False
+
+    def _draw_reach(self, goal_m) -> None:
+        """The map on screen with B where the inputs put it (a new figure only when either changed)."""
+        with self._reach_lock:  # the map's thread (a new map) and the worker's (B moved) both draw
+            reach = None if self._reach_shown is None else self._reach_shown[1]
+            if reach is None:
+                return
+            key = (id(reach), tuple(goal_m))
+            if key == self._reach_drawn:
+                return
+            fig = reach_panel_figure(reach, goal_m)
+            if self.fig_reach is None:
+                plot_guard.install(self.client)  # idempotent: the first plot of the tab may be this one
+                with self.reach_tab:
+                    self.fig_reach = self.client.gui.add_plotly(fig, aspect=1.25)
+            else:
+                self.fig_reach.figure = fig
+                self.fig_reach.visible = True
+            self._reach_drawn = key
 
 
 def _option_label(options: dict, value: str) -> str:

@@ -271,7 +271,7 @@ def test_rapid_slider_drag_coalesces(tab, monkeypatch):
 def _upload(page, path: Path) -> None:
     page.get_by_role("tab", name="Logs").click()
     with page.expect_file_chooser() as fc:
-        page.get_by_role("button", name="Upload a flight log (CSV)").click()
+        page.get_by_role("button", name="Upload a flight log").click()
     fc.value.set_files(str(path))
 
 
@@ -346,6 +346,104 @@ def test_upload_broken_and_oversized_logs_are_refused(tab, tmp_path, monkeypatch
     type_value(page, "A altitude [m]", "20")
     wait_until(lambda: s.inputs.start_m == (0.0, 20.0), what="start back")
     tab.settle()
+
+
+AUTOPILOT_LOGS = [ROOT / "sample_logs" / n for n in ("synthetic_glide_wind.bin", "synthetic_glide_wind.tlog")]
+
+
+def test_upload_autopilot_logs_overlays_them(tab):
+    """The sample DataFlash .bin and MAVLink .tlog upload like a CSV (issue 10): each loads through the
+    model's loader and is overlaid (track in the scene, measured velocities on the plot, MAE)."""
+    if not all(p.exists() for p in AUTOPILOT_LOGS):
+        pytest.skip("sample_logs/ has no .bin/.tlog")
+    page, s = tab.page, tab.session
+    page.get_by_role("tab", name="Logs").click()
+    upload = page.locator(f"[id='file_upload_{tab.app.panels.upload._impl.uuid}']")
+    accept = upload.get_attribute("accept") or ""
+    assert all(ext in accept for ext in (".csv", ".bin", ".log", ".tlog", ".ulg")), accept
+    wait_text(page, r"at most 64 MB")  # the cap is stated in the panel
+    for path in AUTOPILOT_LOGS:
+        upload.set_input_files(str(path))
+        wait_until(lambda: s.inputs.log == path.name, 60, f"{path.name} loaded and overlaid")
+        tab.settle()
+        f = s.frame
+        assert f.overlay is not None and f.overlay.name.startswith(path.name), f.overlay
+        # these logs have an airspeed sensor: the model's evaluation compares airspeed instead of vx
+        assert f.overlay.mode == "glide" and np.isfinite(f.overlay.mae_airspeed_m_s)
+        assert np.isfinite(f.overlay.mae_vh_m_s) and f.overlay.vx_m_s.size > 10
+        wait_text(page, r"MAE airspeed \d+\.\d{3} m/s \(the log's sensor\), vh \d+\.\d{3} m/s")
+        wait_text(page, rf"Loaded\*{{0,2}} {path.name.replace('.', '[.]')}")
+        wait_text(page, rf"Overlay {path.name.replace('.', '[.]')} #\d+ glide")
+        assert node_visible(page, "/log/track")
+        assert path.name in tab.app.scene.track_label.text
+    page.get_by_role("tab", name="Velocity").click()
+    wait_until(lambda: page.locator(".js-plotly-plot .legendtext", has_text="measured vx").count() > 0, 30,
+               "the .tlog's measured velocities on the velocity plot")
+    assert not tab.errors, tab.errors
+
+
+def test_reach_map_in_the_background_follows_the_inputs(tab):
+    """The Reach tab (issue 12): switched on, the map runs on its own thread with progress while the tab
+    re-plans; a new start stops it and it starts again for the rested inputs; B moving inside the map
+    only moves its marker."""
+    page, s, app = tab.page, tab.session, tab.app
+    runner = app.reach
+    page.get_by_role("tab", name="Reach").click()
+    started = runner.maps_started
+    # the largest map first (1,200 plans, 10-30 s): it is still running when the new start comes
+    type_value(page, "Reach cells along x", "40")
+    type_value(page, "Reach cells in altitude", "30")
+    wait_until(lambda: app._reach_cells == [40, 30], what="the map's size")
+    page.get_by_text("Map the reach from A").click()
+    wait_until(lambda: runner.running is not None, 20, "the reach map running")
+    wait_text(page, r"Computing the reach map: \d+ of 1200 cells")
+    # a new start while the map runs: re-planned at once, the old map stops
+    page.get_by_role("tab", name="Plan").click()
+    t0 = time.perf_counter()
+    type_value(page, "A altitude [m]", "22")
+    wait_until(lambda: s.inputs.start_m == (0.0, 22.0), what="the new start")
+    tab.settle()
+    replan_s = time.perf_counter() - t0
+    rec = next(r for r in reversed(s.timings) if r["new_plan"])  # the typed start's plan, while the map ran
+    wait_until(lambda: runner.maps_stopped >= 1, 20, "the outdated map stopped")
+    page.get_by_role("tab", name="Reach").click()
+    type_value(page, "Reach cells along x", "20")  # back to the default size: the map starts again
+    type_value(page, "Reach cells in altitude", "12")
+    wait_until(lambda: app._reach_cells == [20, 12], what="the default size")
+    wait_until(lambda: app._reach_shown is not None and app._reach_shown[0].scenario.start_m == (0.0, 22.0)
+               and app._reach_shown[0].cells == (20, 12), 120, "the map of the new start")
+    reach = app._reach_shown[1]
+    assert runner.maps_started >= started + 2 and not reach.cancelled
+    assert reach.n_cells == 240 and reach.feasible
+    page.get_by_role("tab", name="Reach").click()
+    wait_until(lambda: page.locator(".js-plotly-plot .gtitle", has_text="Reach from A = (0, 22) m").count() > 0, 30,
+               "the reach figure in the page")
+    wait_text(page, r"240 cells\*{0,2} \(20 x 12\)")
+    assert page.locator(".js-plotly-plot .hm, .js-plotly-plot .heatmaplayer image").count() > 0
+    # B inside the map: the marker moves, no new map
+    n = runner.maps_started
+    page.get_by_role("tab", name="Plan").click()
+    type_value(page, "B x [m]", "320")
+    wait_until(lambda: s.inputs.goal_m == (320.0, 50.0), what="B moved")
+    tab.settle()
+    wait_until(lambda: app._reach_drawn is not None and app._reach_drawn[1] == (320.0, 50.0), 20, "B's marker moved")
+    assert runner.maps_started == n and not runner.busy()
+    # off, and the scenario back
+    page.get_by_role("tab", name="Reach").click()
+    page.get_by_text("Map the reach from A").click()
+    wait_until(lambda: not app.reach_on.value, what="map off")
+    wait_until(lambda: not app.fig_reach.visible, 10, "the map of earlier inputs hidden")
+    page.get_by_role("tab", name="Plan").click()
+    type_value(page, "A altitude [m]", "20")
+    type_value(page, "B x [m]", "300")
+    wait_until(lambda: s.inputs.start_m == (0.0, 20.0) and s.inputs.goal_m == (300.0, 50.0), what="scenario back")
+    tab.settle()
+    assert not runner.busy()
+    page.get_by_role("tab", name="Velocity").click()
+    assert not tab.errors, tab.errors
+    print(f"\nreach map: {reach.n_cells} cells in {reach.elapsed_s:.1f} s; while a map ran, a typed start was "
+          f"planned in {rec['plan_ms']:.0f} ms and pushed {rec['input_to_render_ms']:.0f} ms after it reached the "
+          f"server (settled on the page {replan_s:.2f} s after the keystroke)")
 
 
 def test_sensitivity_study_table_and_tornado(tab):
