@@ -112,9 +112,19 @@ def gui_input(page, label: str):
 
 
 def type_value(page, label: str, text: str) -> None:
-    """Type ``text`` into the input of the control labelled ``label`` and commit it with Enter."""
+    """Type ``text`` into the input of the control labelled ``label`` and commit it with Enter.
+
+    A fill made while the page applies a value the server has just written back (a refused value) can
+    be undone by the page at once, before anything is sent: seen about once in six runs under load,
+    the box then visibly shows the old value and the server never hears of the new one. Such a fill is
+    made again; one the page took and the server later reverted is not (that would be a defect)."""
     box = gui_input(page, label)
-    box.fill(text)
+    for _ in range(3):
+        before = box.input_value()
+        box.fill(text)
+        if box.input_value() != before or before == text:
+            break
+        page.wait_for_timeout(200)
     box.press("Enter")
 
 
