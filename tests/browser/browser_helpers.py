@@ -80,6 +80,15 @@ def reload_tab(tab: Tab, app, timeout: float = 90.0) -> Tab:
     return t
 
 
+def download(page, button: str, folder: Path) -> Path:
+    """Click ``button``, wait for the download it starts and save it in ``folder`` under its own name."""
+    with page.expect_download() as dl:
+        page.get_by_role("button", name=button).click()
+    path = folder / dl.value.suggested_filename
+    dl.value.save_as(path)
+    return path
+
+
 def close_tab(tab: Tab) -> None:
     tab.page.context.close()
 

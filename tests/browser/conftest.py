@@ -44,3 +44,15 @@ def dashboard():
 def shots(tmp_path_factory) -> Path:
     """Where the tests save screenshots (the test session's tmp dir)."""
     return tmp_path_factory.mktemp("screenshots")
+
+
+@pytest.fixture(scope="module")
+def tab(browser, dashboard):
+    """One tab per test module on the shared server, its start-up notifications dismissed (a module may
+    define its own)."""
+    from browser_helpers import close_tab, dismiss_all, open_tab
+
+    t = open_tab(browser, dashboard, accept_downloads=True)
+    dismiss_all(t.page)
+    yield t
+    close_tab(t)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from browser_helpers import (JS_STOPWATCH, ROOT, choose, close_tab, gui_input, node_on_screen, node_visible, open_tab,
+from browser_helpers import (JS_STOPWATCH, ROOT, choose, close_tab, download, gui_input, node_on_screen, node_visible, open_tab,
                       save_current_screenshot, slider_root, stopwatch, type_value, wait_text, wait_until)
 
 pytestmark = pytest.mark.browser
@@ -471,14 +471,6 @@ def test_sensitivity_study_table_and_tornado(tab):
     tab.settle()
 
 
-def _download(page, button: str, tmp_path: Path) -> Path:
-    with page.expect_download() as dl:
-        page.get_by_role("button", name=button).click()
-    path = tmp_path / dl.value.suggested_filename
-    dl.value.save_as(path)
-    return path
-
-
 def test_each_download_yields_a_file_that_reads_back(tab, tmp_path):
     """The plan (JSON, best path CSV), the coefficient set, the sensitivity table and its page."""
     from model.flight.params import load_params
@@ -489,20 +481,20 @@ def test_each_download_yields_a_file_that_reads_back(tab, tmp_path):
     tab.settle()
     r = s.frame.result
     page.get_by_role("tab", name="Save").click()
-    plan = json.loads(_download(page, "Plan (JSON)", tmp_path).read_text())
+    plan = json.loads(download(page, "Plan (JSON)", tmp_path).read_text())
     assert plan["best"]["energy_J"] == pytest.approx(r.best.energy_J)
     assert plan["refined"]["energy_J"] == pytest.approx(r.refined.candidate.energy_J)
     assert plan["scenario"]["goal_m"] == list(r.scenario.goal_m) and plan["coefficient_set"] == s.inputs.coef_set
-    rows = _download(page, "Best path samples (CSV)", tmp_path).read_text().splitlines()
+    rows = download(page, "Best path samples (CSV)", tmp_path).read_text().splitlines()
     head = rows[0].split(",")
     t = [float(line.split(",")[head.index("t_s")]) for line in rows[1:]]
     assert head[:3] == ["t_s", "x_m", "h_m"] and t == sorted(t) and len(t) > 20
     assert t[-1] == pytest.approx(r.refined.candidate.flight_time_s, rel=0.02)
-    params = load_params(_download(page, "Coefficient set (robird params JSON)", tmp_path))
+    params = load_params(download(page, "Coefficient set (robird params JSON)", tmp_path))
     assert params == s.inputs.params
-    table = _download(page, "Sensitivity table (CSV)", tmp_path).read_text().splitlines()
+    table = download(page, "Sensitivity table (CSV)", tmp_path).read_text().splitlines()
     assert len(table) == 1 + len(tab.app.study.rows) and "energy_J" in table[0]
-    html = _download(page, "Sensitivity study page (HTML)", tmp_path).read_text()
+    html = download(page, "Sensitivity study page (HTML)", tmp_path).read_text()
     assert html.startswith("<!DOCTYPE html>") and "sensitivity" in html.lower() and "Plotly" in html
 
 

@@ -11,22 +11,13 @@ from __future__ import annotations
 import json
 import math
 import re
-from pathlib import Path
 
 import pytest
 
-from browser_helpers import (choose, close_tab, dismiss_all, gui_input, node_visible, open_tab, reload_tab,
+from browser_helpers import (choose, dismiss_all, download, gui_input, node_visible, reload_tab,
                              save_current_screenshot, type_value, wait_text, wait_until)
 
 pytestmark = pytest.mark.browser
-
-
-@pytest.fixture(scope="module")
-def tab(browser, dashboard):
-    t = open_tab(browser, dashboard, accept_downloads=True)
-    dismiss_all(t.page)
-    yield t
-    close_tab(t)
 
 
 def _control_tab(page, name: str) -> None:
@@ -82,14 +73,6 @@ def test_min_altitude_is_checked_planned_and_drawn(tab):
     tab.settle()
     wait_until(lambda: not node_visible(page, "/plan/floor"), 10, "the floor line gone")
     assert s.frame.result.scenario.min_arrival_airspeed_m_s is None
-
-
-def _download(page, button: str, tmp_path: Path) -> Path:
-    with page.expect_download() as dl:
-        page.get_by_role("button", name=button).click()
-    path = tmp_path / dl.value.suggested_filename
-    dl.value.save_as(path)
-    return path
 
 
 JS_MAP = """
@@ -160,15 +143,15 @@ def test_leg_on_the_map_wind_crab_and_exports(tab, tmp_path, shots):
     dismiss_all(page)
     save_current_screenshot(page, shots, "dashboard-leg-map.png")  # ROBIRD_UPDATE_SCREENSHOT=1 refreshes assets/
     # the exports, read back
-    plan = json.loads(_download(page, "Export QGroundControl plan (.plan)", tmp_path).read_text())
+    plan = json.loads(download(page, "Export QGroundControl plan (.plan)", tmp_path).read_text())
     assert plan["fileType"] == "Plan" and plan["mission"]["firmwareType"] == 3 and plan["mission"]["vehicleType"] == 1
     home = plan["mission"]["plannedHomePosition"]
     assert home[:2] == pytest.approx([leg.home_lat_deg, leg.home_lon_deg]) and home[2] == pytest.approx(34.0)
     wps = [it for it in plan["mission"]["items"] if it["command"] == 16]
     assert wps and wps[-1]["params"][4:7] == pytest.approx([52.2752, leg.goal_lon_deg, 56.0], abs=1e-6)
-    wpl = _download(page, "Export mission (.waypoints)", tmp_path).read_text().splitlines()
+    wpl = download(page, "Export mission (.waypoints)", tmp_path).read_text().splitlines()
     assert wpl[0] == "QGC WPL 110" and len(wpl) == 1 + 1 + len(plan["mission"]["items"])
-    param = _download(page, "Export soaring parameters (.param)", tmp_path).read_text()
+    param = download(page, "Export soaring parameters (.param)", tmp_path).read_text()
     values = dict(line.split(",") for line in param.splitlines() if line and not line.startswith("#"))
     assert {"SOAR_POLAR_K", "SOAR_POLAR_CD0", "SOAR_POLAR_B"} <= set(values) and float(values["SOAR_POLAR_K"]) > 0
 

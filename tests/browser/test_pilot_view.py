@@ -14,7 +14,6 @@ import json
 import re
 import shutil
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,14 +25,6 @@ from browser_helpers import (ROOT, canvas_rect, choose, close_tab, dismiss_all, 
 pytestmark = pytest.mark.browser
 
 GOOD_LOG = ROOT / "sample_logs" / "synthetic_glide_calm.csv"
-
-
-@pytest.fixture(scope="module")
-def tab(browser, dashboard):
-    t = open_tab(browser, dashboard, accept_downloads=True)
-    dismiss_all(t.page)
-    yield t
-    close_tab(t)
 
 
 def _forward(cam) -> np.ndarray:
