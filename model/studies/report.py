@@ -173,7 +173,7 @@ def make_sensitivity_table_figure(study: SensitivityStudy) -> go.Figure:
 
 
 def add_tornado_bars(fig: go.Figure, bars: Sequence[Any], row: int, col: int, legend: bool) -> None:
-    """Add one power model's tornado bars (:class:`SensitivityBar`) to subplot (``row``, ``col``) of ``fig``:
+    """Add one power model's tornado bars (:class:`model.studies.sensitivity.TornadoBar`) to subplot (``row``, ``col``) of ``fig``:
     the low and the high change of each coefficient overlaid, rank 1 (the largest swing) on top;
     ``legend`` shows the two sides in the legend (once per figure)."""
     bars = sorted(bars, key=lambda b: -b.rank)  # rank 1 drawn on top
