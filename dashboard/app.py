@@ -674,7 +674,7 @@ class ClientApp:
             raise ValueError("no plan to export yet")
         if f.error:
             raise ValueError(f"the inputs are invalid ({f.error}); the plan on screen is not theirs")
-        self.download(downloads.autopilot_file(f.result, f.leg, ext, self.session.inputs.coef_set))
+        self.download(downloads.autopilot_file(f.result, f.leg, ext, self.session.inputs.coef_set, f.crosswind))
 
     def _upload(self, handle, take: Callable[[str, bytes], None]) -> None:
         """Wire an upload button: this upload's file is read at once (the next one replaces the handle's

@@ -106,12 +106,14 @@ def study_html(study, baseline: str = "") -> tuple[str, bytes]:
     return "robird-sensitivity.html", page.encode("utf-8")
 
 
-def autopilot_file(result, leg, ext: str, coef_set: str = "") -> tuple[str, bytes]:
+def autopilot_file(result, leg, ext: str, coef_set: str = "", crosswind=None) -> tuple[str, bytes]:
     """An autopilot file of the plan: ``ext`` is '.plan', '.waypoints' or '.param'.
 
     ``leg`` is the :class:`model.planning.geo.GeoLeg` the plan was made for (None when the leg is not on
-    the map: the mission files need it; the ``.param`` file then holds the polar only). ValueError says
-    what is missing."""
+    the map: the mission files need it; the ``.param`` file then holds the polar only). ``crosswind`` is the
+    flown path's :class:`model.planning.wind.CrosswindReport` when the wind is given by direction: a leg
+    whose crosswind the Robird cannot hold the track in is not exported, as ``robird plan --export``
+    refuses it. ValueError says what is missing."""
     from model.planning.ardupilot_mission import ardupilot_mission
     from model.planning.export import check_export_path, export_text
     from model.planning.soaring import soaring_polar
@@ -120,6 +122,9 @@ def autopilot_file(result, leg, ext: str, coef_set: str = "") -> tuple[str, byte
     check_export_path(name, "export")
     if result is None:
         raise ValueError("no plan to export yet")
+    if crosswind is not None and not crosswind.possible:
+        raise ValueError(f"wind speed: {crosswind.warnings[0] if crosswind.warnings else 'the track cannot be held'}; "
+                         "nothing exported")
     if leg is None and ext != ".param":
         raise ValueError(f"the {ext} mission needs the leg on the map: tick 'Place the leg on the map' in the Leg tab")
     mission = None

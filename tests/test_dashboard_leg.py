@@ -176,3 +176,23 @@ def test_autopilot_downloads_read_back():
     with pytest.raises(ValueError, match="leg on the map"):
         downloads.autopilot_file(r, None, ".waypoints")
     assert downloads.autopilot_file(r, None, ".param")[0] == "robird-leg.param"
+
+
+def test_a_leg_whose_crosswind_cannot_be_held_is_not_exported():
+    """As ``robird plan --export`` refuses it: a crosswind at or above the flight's slowest airspeed."""
+    import dataclasses
+
+    from model.planning.planner import plan
+    from model.planning.wind import crosswind_report
+
+    inputs = G.on_map(Inputs(), True)
+    inputs = dataclasses.replace(inputs, leg=dataclasses.replace(inputs.leg, wind_by_direction=True,
+                                                                 wind_speed_m_s=4.0, wind_from_deg=165.0))
+    leg, r = inputs.geo_leg(), plan(inputs.scenario(), inputs.plan_params())
+    cross = crosswind_report(r, G.wind_of(inputs), inputs.leg.heading_deg)
+    assert cross.possible
+    assert downloads.autopilot_file(r, leg, ".plan", crosswind=cross)[0] == "robird-leg.plan"
+    held_not = dataclasses.replace(cross, possible=False, warnings=("The crosswind of 12.0 m/s is at or above ...",))
+    for ext in (".plan", ".waypoints", ".param"):
+        with pytest.raises(ValueError, match=r"wind speed: The crosswind of 12\.0 m/s.*nothing exported"):
+            downloads.autopilot_file(r, leg, ext, crosswind=held_not)
