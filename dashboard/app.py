@@ -823,6 +823,8 @@ class ClientApp:
 
     def _store(self, inputs: Inputs) -> None:
         """Keep the settled scenario in this browser's storage (a reload brings it back)."""
+        if self.session.closed:
+            return  # the tab is gone: a render finishing after it closed has nothing to store
         text = scenario_json(inputs)
         if text != self._stored:
             self._stored = text
