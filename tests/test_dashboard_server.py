@@ -19,6 +19,7 @@ import msgspec
 import numpy as np
 import pytest
 import zstandard
+from polling import wait_until
 
 from model.flight.checks import Finding
 from model.flight.params import Params, params_from_dict
@@ -32,16 +33,6 @@ from dashboard.reach import DEFAULT_REACH_CELLS_DASHBOARD
 from dashboard.session import Inputs, Session
 
 websockets_sync = pytest.importorskip("websockets.sync.client")
-
-
-def wait_until(cond, timeout=20.0, what="condition"):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        v = cond()
-        if v:
-            return v
-        time.sleep(0.02)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 # --------------------------------------------------------------------------------------------------

@@ -9,9 +9,10 @@ import time
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
+from polling import wait_until  # noqa: F401  (the browser tests take it from here)
 
 VIEWPORT = {"width": int(os.environ.get("VW", 1600)), "height": int(os.environ.get("VH", 1000))}
 ROOT = Path(__file__).resolve().parents[2]
@@ -97,16 +98,6 @@ def wait_text(page, pattern: str, timeout: float = 30.0) -> None:
     """Wait until the page's text matches the regular expression ``pattern``."""
     page.wait_for_function("([p]) => new RegExp(p).test(document.body.innerText)", arg=[pattern],
                            timeout=timeout * 1000, polling="raf")
-
-
-def wait_until(cond: Callable[[], Any], timeout: float = 20.0, what: str = "condition") -> Any:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        v = cond()
-        if v:
-            return v
-        time.sleep(0.02)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def _label(page, label: str):

@@ -48,6 +48,16 @@ def _best_path_is_orange(tab) -> int:
                for k in sorted({max(0, int(n * f)) for f in (0.25, 0.5, 0.75)}))
 
 
+def _drag(page, start: tuple[float, float], step: tuple[float, float], steps: int = 10) -> None:
+    """A mouse drag from ``start`` [px] in ``steps`` moves of ``step`` [px], 20 ms apart."""
+    page.mouse.move(*start)
+    page.mouse.down()
+    for k in range(1, steps + 1):
+        page.mouse.move(start[0] + step[0] * k, start[1] + step[1] * k)
+        page.wait_for_timeout(20)
+    page.mouse.up()
+
+
 def test_fresh_tabs_in_a_row_all_show_the_orange_best_path(browser):
     """On a freshly started server (the first tab after start went grey most often) several new tabs
     each draw the best path orange: per-vertex colours on the server, orange pixels in the page. The
@@ -121,12 +131,7 @@ def test_side_view_is_locked_and_frame_after_orbit_shows_a_and_b(tab):
     empty = (r["x"] + 0.75 * r["width"], r["y"] + 0.12 * r["height"])
     look0 = np.asarray(cam.look_at, float).copy()
     # a drag on empty canvas pans in the plane; the view stays square to it
-    page.mouse.move(*empty)
-    page.mouse.down()
-    for k in range(1, 11):
-        page.mouse.move(empty[0] - 15 * k, empty[1] + 4 * k)
-        page.wait_for_timeout(20)
-    page.mouse.up()
+    _drag(page, empty, (-15, 4))
     wait_until(lambda: np.linalg.norm(np.asarray(cam.look_at) - look0) > 1.0, 10, "the view panned")
     page.mouse.move(r["x"] + 0.5 * r["width"], r["y"] + 0.5 * r["height"])
     page.mouse.wheel(0, -400)
@@ -137,12 +142,7 @@ def test_side_view_is_locked_and_frame_after_orbit_shows_a_and_b(tab):
     page.get_by_text("3D orbit (else side view)").click()
     wait_until(lambda: not app.camera.locked, 10, "orbit unlocked")
     page.wait_for_timeout(300)
-    page.mouse.move(*empty)
-    page.mouse.down()
-    for k in range(1, 11):
-        page.mouse.move(empty[0] - 20 * k, empty[1] + 8 * k)
-        page.wait_for_timeout(20)
-    page.mouse.up()
+    _drag(page, empty, (-20, 8))
     wait_until(lambda: abs(_forward(cam)[1]) < 0.99, 10, "the orbit turned the view")
     page.mouse.wheel(0, 600)
     page.wait_for_timeout(300)
