@@ -624,7 +624,7 @@ class ClientApp:
                                                                            lambda: getattr(leg(), k)),
                          lambda k=key: getattr(leg(), k))
         self._choice(p.keep, lambda v: s.modify(lambda i: dataclasses.replace(
-            i, leg=dataclasses.replace(i.leg, keep=G.KEEP_OPTIONS[v]))), lambda: _option_label(G.KEEP_OPTIONS, leg().keep))
+            i, leg=dataclasses.replace(i.leg, keep=G.KEEP_OPTIONS[v]))), lambda: G.option_label(G.KEEP_OPTIONS, leg().keep))
         self._number(p.heading, L["heading_deg"],
                      lambda v: self._leg_change(p.heading, lambda i: G.move_goal(i, heading_deg=v),
                                                 lambda: leg().heading_deg), lambda: leg().heading_deg)
@@ -641,7 +641,7 @@ class ClientApp:
             s.modify(lambda i: dataclasses.replace(i, leg=dataclasses.replace(i.leg, alt_ref=G.ALT_REF_OPTIONS[v])))
             p.set_leg(s.inputs)  # the B altitude box reads in the new reference
 
-        self._choice(p.alt_ref, alt_ref, lambda: _option_label(G.ALT_REF_OPTIONS, leg().alt_ref))
+        self._choice(p.alt_ref, alt_ref, lambda: G.option_label(G.ALT_REF_OPTIONS, leg().alt_ref))
 
         def goal_alt(v: float) -> None:
             h = round(G.goal_altitude_above_home(leg(), v), 6)
@@ -1210,11 +1210,6 @@ class ClientApp:
                 self.fig_reach.figure = fig
                 self.fig_reach.visible = True
             self._reach_drawn = key
-
-
-def _option_label(options: dict, value: str) -> str:
-    """The dropdown label of a stored choice (``dashboard.leg.KEEP_OPTIONS`` and the like)."""
-    return next(k for k, v in options.items() if v == value)
 
 
 def _empty_map():

@@ -29,7 +29,7 @@ from typing import Any
 
 from model.flight.params import Params
 
-__all__ = ["LegInputs", "KEEP_OPTIONS", "ALT_REF_OPTIONS", "leg_of", "plane_params", "wind_of", "on_map",
+__all__ = ["LegInputs", "KEEP_OPTIONS", "ALT_REF_OPTIONS", "option_label", "leg_of", "plane_params", "wind_of", "on_map",
            "set_home", "move_goal", "place_goal", "with_goal_position", "goal_altitude_above_home",
            "goal_altitude_shown"]
 
@@ -37,6 +37,11 @@ __all__ = ["LegInputs", "KEEP_OPTIONS", "ALT_REF_OPTIONS", "leg_of", "plane_para
 KEEP_OPTIONS = {"B's heading and distance": "heading", "B's position on the map": "position"}
 #: How B's altitude is typed (dropdown labels -> LegInputs.alt_ref, the model's ALT_REFS).
 ALT_REF_OPTIONS = {"above home": "home", "above mean sea level": "amsl"}
+
+
+def option_label(options: dict[str, str], value: str) -> str:
+    """The dropdown label of a stored choice (``options``: :data:`KEEP_OPTIONS`, :data:`ALT_REF_OPTIONS`)."""
+    return next(k for k, v in options.items() if v == value)
 
 
 @dataclass(frozen=True)

@@ -20,10 +20,10 @@ import math
 import re
 from dataclasses import dataclass
 
-from model.flight.params import COEFFICIENT_NAMES, AeroCoefficients
+from model.flight.params import COEFFICIENT_NAMES
 from model.flight.power import POWER_KINDS
 
-from dashboard.leg import ALT_REF_OPTIONS, KEEP_OPTIONS
+from dashboard.leg import ALT_REF_OPTIONS, KEEP_OPTIONS, option_label
 from dashboard.figures import BEST_COLOR, ENERGY_CSS_GRADIENT, SELECTED_COLOR
 from dashboard.limits import LIMITS, Limit, coefficient_label, coefficient_limit, coefficient_range
 
@@ -365,10 +365,6 @@ def format_leg(leg, report, inputs) -> str:
     return "\n\n".join(parts)
 
 
-def _label_of(options: dict, value: str) -> str:
-    return next(k for k, v in options.items() if v == value)
-
-
 # --------------------------------------------------------------------------------------------------
 # the controls
 
@@ -554,7 +550,7 @@ class Panels:
             self.home_alt = gui.add_number(L["home_alt_amsl_m"].label, float(leg.home_alt_amsl_m),
                                            step=L["home_alt_amsl_m"].step)
             self.keep = gui.add_dropdown("When home moves, keep", list(KEEP_OPTIONS),
-                                         initial_value=_label_of(KEEP_OPTIONS, leg.keep))
+                                         initial_value=option_label(KEEP_OPTIONS, leg.keep))
         with gui.add_folder("B (goal)"):
             gui.add_markdown("<small>By heading and distance (the distance is the Plan tab's B x), or by "
                              "latitude and longitude: the other follows.</small>")
@@ -564,7 +560,7 @@ class Panels:
             self.goal_lon = gui.add_number(L["goal_lon_deg"].label, float(leg.goal_lon_deg or leg.home_lon_deg),
                                            step=L["goal_lon_deg"].step)
             self.alt_ref = gui.add_dropdown("B altitude is", list(ALT_REF_OPTIONS),
-                                            initial_value=_label_of(ALT_REF_OPTIONS, leg.alt_ref))
+                                            initial_value=option_label(ALT_REF_OPTIONS, leg.alt_ref))
             self.goal_alt = gui.add_number(L["goal_alt_m"].label, float(inputs.goal_m[1]), step=L["goal_alt_m"].step)
         with gui.add_folder("Wind by direction"):
             self.wind_dir_on = gui.add_checkbox("Wind by speed and direction", bool(leg.wind_by_direction),
@@ -598,8 +594,8 @@ class Panels:
             for h, v in ((self.goal_lat, leg.goal_lat_deg), (self.goal_lon, leg.goal_lon_deg)):
                 if abs(float(h.value) - round(float(v), 7)) > 1e-9:
                     h.value = round(float(v), 7)
-        self.set_value(self.keep, _label_of(KEEP_OPTIONS, leg.keep))
-        self.set_value(self.alt_ref, _label_of(ALT_REF_OPTIONS, leg.alt_ref))
+        self.set_value(self.keep, option_label(KEEP_OPTIONS, leg.keep))
+        self.set_value(self.alt_ref, option_label(ALT_REF_OPTIONS, leg.alt_ref))
         self.set_value(self.wind_dir_on, bool(leg.wind_by_direction))
         for h, off in ((self.export_plan, not leg.on_map), (self.export_wpl, not leg.on_map),
                        (self.wind_x, bool(leg.wind_by_direction))):

@@ -83,7 +83,7 @@ def reach_request(inputs: Any, nx: int, nh: int) -> ReachRequest:
     nx, nh = LIMITS["reach_nx"].check(nx), LIMITS["reach_nh"].check(nh)
     scenario = inputs.scenario()
     params = inputs.plan_params()
-    (xa, ha), (xb, hb) = scenario.start_m, scenario.goal_m
+    (_, ha), (xb, hb) = scenario.start_m, scenario.goal_m
     (x_lo, x_hi), (h_lo, h_hi) = default_ranges(scenario.start_m, scenario.min_altitude_m)
     x_range = (_snap(min(x_lo, xb - REACH_RASTER_M), up=False), _snap(max(x_hi, xb + REACH_RASTER_M), up=True))
     h_range = (float(h_lo), max(float(h_hi), _snap(max(ha, hb) + 30.0, up=True)))
